@@ -50,6 +50,20 @@ struct Particles {
     return v;
   }
 
+  // The whole state, for checkpoints: one function serves both directions (the archive either
+  // writes or reads each field), so reading and writing cannot drift apart.
+  template <class Archive>
+  void visit_state(Archive& archive) {
+    for (int d = 0; d < D; ++d) {
+      archive("position", position[d]);
+      archive("velocity", velocity[d]);
+      archive("acceleration", acceleration[d]);
+    }
+    archive("radius", radius);
+    archive("id", id);
+    archive("mass", mass);
+  }
+
   double max_radius() const { return radius.empty() ? 0.0 : *std::ranges::max_element(radius); }
 
   // Reorders every per-grain array so that new index k holds old index order[k].

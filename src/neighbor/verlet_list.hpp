@@ -98,6 +98,23 @@ class VerletList {
     return !(reach < skin_);
   }
 
+  // The list's persistent state, for checkpoints (one function for reading and writing). The
+  // list itself is stored, not rebuilt on restart: a rebuild would reorder the grains and the
+  // force sums, and the continued run would differ in the last bits. Cell bins and the image
+  // table are scratch, recomputed at the next build and step.
+  template <class Archive>
+  void visit_state(Archive& archive) {
+    archive("list_offsets", offsets_);
+    archive("list_neighbors", neighbors_);
+    archive("list_images", images_);
+    archive("list_build_strain", build_strain_);
+    archive("list_build_tilt", build_tilt_);
+    archive("list_strain_traversed", strain_traversed_);
+    archive("list_max_displacement", max_displacement_);
+    archive("list_builds", builds_);
+    for (int d = 0; d < D; ++d) archive("list_displacement", displacement_[d]);
+  }
+
   // Raw views for the pair loop.
   const std::vector<std::uint32_t>& offsets() const { return offsets_; }
   const std::vector<std::uint32_t>& neighbors() const { return neighbors_; }
