@@ -19,16 +19,18 @@
 //   f_el     = law.elastic part = k overlap               (paper eq. 1, positive = repulsive)
 //   f_dis    = law.damping part = -eta v_ij               (paper eq. 2)
 //   force on i += (f_el + f_dis) n_ij,  acceleration_i = force_i / m
-// and, when `observables` is given (paper eq. 7; half of each pair to each of its grains):
-//   elastic_xy_i     += 1/2 r_ij,x f_el n_ij,y      dissipative_xy_i += 1/2 r_ij,x f_dis n_ij,y
-//   virial_trace_i   += 1/2 (f_el + f_dis) |r_ij|   elastic_energy_i += 1/2 U(overlap)
-//   contacts_i       += 1                           overlap_ratio_i = max overlap / min(2R)
+// and, when `observables` is given (paper eq. 7; each pair's term to the lower index i < j, the
+// row of the half list that holds the pair):
+//   elastic_xy_i     += r_ij,x f_el n_ij,y          dissipative_xy_i += r_ij,x f_dis n_ij,y
+//   virial_trace_i   += (f_el + f_dis) |r_ij|       elastic_energy_i += U(overlap)
+//   overlap_ratio_i = max overlap / min(2R)         (all for j > i)
+//   contacts_i       += 1                           (for every j: both grains count a contact)
 // The kinetic entries of `observables` are not touched (the integrator fills them), and the
 // observables must already be sized to the number of grains, as for compute_contact_forces.
 //
 // The minimum image returned by LeesEdwards::minimum_image is the shortest image whenever
 // |r_ij| < min(L) / 2; the box check below guarantees that for every pair in contact, so each
-// contact is counted exactly once from each side, like the full Verlet list does.
+// contact is found exactly once from each side.
 #pragma once
 
 #include <algorithm>
@@ -89,14 +91,16 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
       for (int d = 0; d < D; ++d) force[d] += (f.elastic + f.dissipative) * normal[d];
 
       if (observables != nullptr) {
-        // paper eq. (7): r_ij,x f_ij,y, half to each grain of the pair
-        elastic_xy += 0.5 * r[0] * f.elastic * normal[1];
-        dissipative_xy += 0.5 * r[0] * f.dissipative * normal[1];
-        virial += 0.5 * (f.elastic + f.dissipative) * distance;
-        energy += 0.5 * law.energy(overlap);
-        const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
-        overlap_ratio = std::max(overlap_ratio, overlap / smaller_diameter);
         ++contacts;
+        if (j > i) {
+          // paper eq. (7): r_ij,x f_ij,y, the whole pair to its lower index
+          elastic_xy += r[0] * f.elastic * normal[1];
+          dissipative_xy += r[0] * f.dissipative * normal[1];
+          virial += (f.elastic + f.dissipative) * distance;
+          energy += law.energy(overlap);
+          const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
+          overlap_ratio = std::max(overlap_ratio, overlap / smaller_diameter);
+        }
       }
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] = force[d] / particles.mass;

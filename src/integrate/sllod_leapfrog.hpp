@@ -45,6 +45,8 @@ class SllodLeapfrog {
       : dt_(dt), law_(law), corrections_(corrections) {}
 
   double dt() const { return dt_; }
+  // The contacts of the last step, at its positions r_n (what the observables of step n saw).
+  const ContactSet<D>& contacts() const { return contacts_; }
   const Law& law() const { return law_; }
 
   // Advances from step n to n + 1. With `observables`, the per-grain stress shares at t_n are
@@ -60,6 +62,9 @@ class SllodLeapfrog {
     const double half_dt = 0.5 * dt_;
 
     for (int d = 0; d < D; ++d) predicted_[d].resize(count);
+    // The positions are fixed during the step: the contacts and their geometry are found once
+    // for all of its force evaluations.
+    contacts_.find(particles, list, strain_rate);
     // 1. predicted full-step velocity from the previous acceleration, then `corrections_`
     //    fixed-point updates from the new one; the last evaluation is the step's force.
     for (int pass = 0; pass <= corrections_; ++pass) {
@@ -114,12 +119,9 @@ class SllodLeapfrog {
       acceleration[d] = particles.acceleration[d].data();
     }
     if (observables != nullptr) {
-      observables->resize(count);
-      compute_contact_forces<true>(particles, predicted, list, strain_rate, law_, acceleration,
-                                   observables);
+      contacts_.template apply<true>(particles, predicted, list, law_, acceleration, observables);
     } else {
-      compute_contact_forces<false>(particles, predicted, list, strain_rate, law_, acceleration,
-                                    nullptr);
+      contacts_.template apply<false>(particles, predicted, list, law_, acceleration, nullptr);
     }
     // paper eq. (4): the SLLOD term -gamma_dot p_y e_x
     double* ax = particles.acceleration[0].data();
@@ -147,6 +149,7 @@ class SllodLeapfrog {
   Law law_;
   int corrections_;
   std::array<std::vector<double>, D> predicted_;
+  ContactSet<D> contacts_;
 };
 
 }  // namespace granrheo

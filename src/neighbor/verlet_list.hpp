@@ -1,11 +1,20 @@
 // Shear-aware Verlet neighbor list built from a cell list in sheared coordinates.
 //
-// The list is a *full* list in compressed-row form: grain i's neighbors are
-// neighbors[offsets[i] .. offsets[i+1]). Each grain's force is then summed by one thread in the
-// fixed list order, so forces are bit-identical for any thread count, and no write conflicts
-// arise. Every entry stores the periodic image of j as a one-byte code; the image's
-// displacement is looked up in a table refreshed once per step (`update_images`), so the pair
-// loop never calls round() for a minimum image.
+// The list is a *half* list in compressed-row form: every pair within reach is stored once, in
+// the row of its lower index, neighbors[offsets[i] .. offsets[i+1]) holding the grains j > i.
+// Grains are sorted by cell at each build, so rows are contiguous in space. Every entry stores
+// the periodic image of j as a one-byte code; the image's displacement is looked up in a table
+// refreshed once per step (`update_images`), so the pair loop never calls round() for a
+// minimum image.
+//
+// Deterministic parallel force sums (any thread count, same bits): a pair's force is added to
+// both of its grains, so two threads must never work on rows whose pairs share a grain. The
+// rows are cut into tasks, one per layer of cells along the last axis (z in 3D, y in 2D); a
+// layer's pairs reach only the layers next to it, so tasks three layers apart touch disjoint
+// grains. `phases()` groups the tasks so that no two tasks of one phase are closer than three
+// layers (cyclically); the phases run one after another and the tasks of a phase in parallel.
+// The order in which any grain receives its terms is then fixed by the phase, task, row and
+// entry order alone, whatever thread runs which task.
 //
 // Positions are not wrapped between builds: a pair keeps its image while the grains cross the
 // box faces, and the Lees-Edwards offset enters the table continuously as
@@ -57,6 +66,7 @@ class VerletList {
     check_finite(particles);
     boundary.wrap(particles);
     bin_and_sort(particles, boundary);
+    split_tasks();
     fill_list(particles, boundary);
     build_strain_ = boundary.strain();
     build_tilt_ = boundary.tilt();
@@ -107,6 +117,8 @@ class VerletList {
     archive("list_offsets", offsets_);
     archive("list_neighbors", neighbors_);
     archive("list_images", images_);
+    archive("list_task_begin", task_begin_);
+    phases_ = phases_for(task_begin_.empty() ? 0 : task_begin_.size() - 1);
     archive("list_build_strain", build_strain_);
     archive("list_build_tilt", build_tilt_);
     archive("list_strain_traversed", strain_traversed_);
@@ -114,6 +126,11 @@ class VerletList {
     archive("list_builds", builds_);
     for (int d = 0; d < D; ++d) archive("list_displacement", displacement_[d]);
   }
+
+  // Rows [task_begin[t], task_begin[t+1]) form task t; phases()[p] lists the tasks of phase p
+  // (see the header comment).
+  const std::vector<std::uint32_t>& task_begin() const { return task_begin_; }
+  const std::vector<std::vector<std::uint32_t>>& phases() const { return phases_; }
 
   // Raw views for the pair loop.
   const std::vector<std::uint32_t>& offsets() const { return offsets_; }
@@ -253,8 +270,9 @@ class VerletList {
         cell += static_cast<std::uint32_t>(candidates[d][pick]) * stride;
         stride *= static_cast<std::uint32_t>(cells_per_dim_[d]);
       }
-      for (std::uint32_t j = cell_start_[cell]; j < cell_start_[cell + 1]; ++j) {
-        if (j == i) continue;
+      // Half list: only j > i; grains are sorted by cell, so a cell's lower part is skipped.
+      const std::uint32_t first = std::max(cell_start_[cell], static_cast<std::uint32_t>(i + 1));
+      for (std::uint32_t j = first; j < cell_start_[cell + 1]; ++j) {
         // Minimum image in sheared coordinates, where the Lees-Edwards box is simply periodic.
         std::array<int, 3> image{0, 0, 0};
         Vec<D> r;
@@ -271,6 +289,38 @@ class VerletList {
         if (dot<D>(r, r) < reach * reach) visit(j, encode(image));
       }
     }
+  }
+
+  // One task per layer of cells along the last axis; with fewer than three layers every pair
+  // of layers is adjacent and all rows form a single task.
+  void split_tasks() {
+    const std::size_t layers = static_cast<std::size_t>(cells_per_dim_[D - 1]);
+    const std::size_t cells_per_layer = (cell_start_.size() - 1) / layers;
+    task_begin_.clear();
+    if (layers < 3) {
+      task_begin_ = {0, cell_start_.back()};
+    } else {
+      for (std::size_t layer = 0; layer <= layers; ++layer) {
+        task_begin_.push_back(cell_start_[layer * cells_per_layer]);
+      }
+    }
+    phases_ = phases_for(task_begin_.size() - 1);
+  }
+
+  // Tasks 0 .. full-1 in three phases by task mod 3; the one or two tasks left over when the
+  // count is not a multiple of three each get a phase of their own, because they are next to
+  // each other or to task 0. A function of the task count alone.
+  static std::vector<std::vector<std::uint32_t>> phases_for(std::size_t tasks) {
+    if (tasks < 3) return {{0}};
+    const std::size_t full = tasks - tasks % 3;
+    std::vector<std::vector<std::uint32_t>> phases(3);
+    for (std::size_t task = 0; task < full; ++task) {
+      phases[task % 3].push_back(static_cast<std::uint32_t>(task));
+    }
+    for (std::size_t task = full; task < tasks; ++task) {
+      phases.push_back({static_cast<std::uint32_t>(task)});
+    }
+    return phases;
   }
 
   // One scan over the candidates: each thread collects a contiguous block of grains into its
@@ -325,6 +375,8 @@ class VerletList {
   std::vector<double> scratch_;
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint8_t> images_;
+  std::vector<std::uint32_t> task_begin_;
+  std::vector<std::vector<std::uint32_t>> phases_;
   std::vector<std::vector<std::uint32_t>> block_neighbors_;  // per-thread scratch of fill_list
   std::vector<std::vector<std::uint8_t>> block_images_;
   std::array<std::vector<double>, D> displacement_;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "integrate/contact_forces.hpp"
 #include "neighbor/verlet_list.hpp"
 
 namespace granrheo {
@@ -21,65 +22,57 @@ struct ContactNetwork {
 
 // Buffers of analyse_contacts, kept by the caller so that output steps do not allocate.
 struct ContactScratch {
-  std::vector<std::uint8_t> touching;  // per list entry: the pair overlaps
-  std::vector<int> contacts;           // per grain: contacts with non-rattlers
-  std::vector<std::uint8_t> rattler;   // per grain
+  std::vector<int> contacts;          // per grain: contacts with non-rattlers
+  std::vector<std::uint8_t> rattler;  // per grain
 };
 
+// The contact set holds each contact once (i < j). Each round counts, for every grain, its
+// contacts with grains not yet marked, then marks the grains left with fewer than d + 1; it
+// stops when a round marks none. Integer counts, so the result does not depend on any order.
 template <int D>
-ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<D>& list,
+ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact_set,
                                 ContactScratch& scratch) {
-  const std::size_t n = particles.size();
-  const auto& offsets = list.offsets();
-  const auto& neighbors = list.neighbors();
-  // Overlapping list entries; the full list holds each contact once from each side.
-  std::vector<std::uint8_t>& touching = scratch.touching;
   std::vector<int>& contacts = scratch.contacts;
-  touching.assign(list.pair_entries(), 0);
-  contacts.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t entry = offsets[i]; entry < offsets[i + 1]; ++entry) {
-      const Vec<D> r = list.separation(particles, i, entry);
-      const double reach = particles.radius[i] + particles.radius[neighbors[entry]];
-      if (dot<D>(r, r) < reach * reach) {
-        touching[entry] = 1;
-        ++contacts[i];
-      }
-    }
-  }
   std::vector<std::uint8_t>& rattler = scratch.rattler;
-  rattler.assign(n, 0);
+  rattler.assign(grains, 0);
   bool changed = true;
   while (changed) {
+    contacts.assign(grains, 0);
+    contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
+      if (rattler[i] || rattler[j]) return;
+      ++contacts[i];
+      ++contacts[j];
+    });
     changed = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (rattler[i] || contacts[i] >= D + 1) continue;
-      rattler[i] = 1;
-      changed = true;
-      for (std::uint32_t entry = offsets[i]; entry < offsets[i + 1]; ++entry) {
-        if (touching[entry] && !rattler[neighbors[entry]]) --contacts[neighbors[entry]];
+    for (std::size_t i = 0; i < grains; ++i) {
+      if (!rattler[i] && contacts[i] < D + 1) {
+        rattler[i] = 1;
+        changed = true;
       }
     }
   }
   ContactNetwork network;
   std::int64_t total = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < grains; ++i) {
     if (rattler[i]) {
       ++network.rattlers;
     } else {
       total += contacts[i];
     }
   }
-  const std::size_t kept = n - network.rattlers;
+  const std::size_t kept = grains - network.rattlers;
   network.contact_number_non_rattlers =
       kept == 0 ? 0.0 : static_cast<double>(total) / static_cast<double>(kept);
   return network;
 }
 
+// The same at the particles' positions with `list` (finds the contacts first).
 template <int D>
 ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<D>& list) {
+  ContactSet<D> contact_set;
+  contact_set.find(particles, list, 0.0);
   ContactScratch scratch;
-  return analyse_contacts<D>(particles, list, scratch);
+  return analyse_contacts<D>(particles.size(), contact_set, scratch);
 }
 
 }  // namespace granrheo

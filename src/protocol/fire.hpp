@@ -53,6 +53,7 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
     std::fill(particles.velocity[d].begin(), particles.velocity[d].end(), 0.0);
   }
   std::vector<double> blocks;
+  ContactSet<D> contacts;
   list.build(particles, boundary);
   double dt = options.dt_start;
   double alpha = options.alpha_start;
@@ -62,7 +63,7 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
     if (list.needs_rebuild()) list.build(particles, boundary);
     MutableArrays<D> force;
     for (int d = 0; d < D; ++d) force[d] = particles.acceleration[d].data();
-    compute_contact_forces<false>(particles, zero, list, 0.0, law, force, nullptr);
+    compute_contact_forces<false>(particles, zero, list, 0.0, law, force, nullptr, contacts);
 
     auto& v = particles.velocity;
     auto& f = particles.acceleration;

@@ -103,7 +103,8 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
       row.cycle = static_cast<std::int64_t>(std::floor(row.t / period));
       row.transient = row.t < run.transient_cycles * period;
       row.stress = simulation.step_observed(n);
-      row.network = analyse_contacts<D>(simulation.particles, simulation.list, contact_scratch);
+      row.network = analyse_contacts<D>(simulation.particles.size(),
+                                        simulation.integrator.contacts(), contact_scratch);
       if (!std::isfinite(row.stress.shear_stress) || !std::isfinite(row.stress.pressure)) {
         throw SimulationError(fmt::format(
             "simulation blew up at step {} (t = {:.6g}): the stress is not finite; try a smaller "

@@ -63,7 +63,7 @@ std::size_t contacts_across_y(const protocol::Simulation<3>& simulation) {
       if (image_y != 0 && dot<3>(r, r) < reach * reach) ++count;
     }
   }
-  return count / 2;
+  return count;  // the half list holds each pair once
 }
 
 void expect_conserved(LeesEdwards<3>::StrainFunction strain,

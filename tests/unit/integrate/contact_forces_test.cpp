@@ -14,6 +14,7 @@
 #include "integrate/contact_forces.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -88,7 +89,7 @@ double max_abs(const std::vector<double>& values) {
 // Scales for the round-off of the two summation orders: a per-grain sum is accurate to about
 // eps * (sum of the magnitudes of its terms), not to eps * |sum| (a relaxed packing has net
 // forces ~1e-8 made of pair forces ~1e-2). `force` is the largest sum_j |f_ij| / m of a grain,
-// `moment` the largest sum_j |r_ij| |f_ij| / 2 (the scale of the stress shares), both over the
+// `moment` the largest sum_j |r_ij| |f_ij| (the scale of the stress shares), both over the
 // contacts in the list (a pair missing from the list only makes the scale, and so the
 // tolerance, smaller).
 struct Scales {
@@ -100,9 +101,9 @@ template <int D>
 Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
                    const VerletList<D>& list, double strain_rate,
                    const contact::SpringDashpot& law) {
-  Scales scales;
+  // The half list holds each pair once: its terms go to the scales of both grains.
+  std::vector<double> force(particles.size(), 0.0), moment(particles.size(), 0.0);
   for (std::size_t i = 0; i < particles.size(); ++i) {
-    double force = 0.0, moment = 0.0;
     for (std::size_t entry = list.offsets()[i]; entry < list.offsets()[i + 1]; ++entry) {
       const std::uint32_t j = list.neighbors()[entry];
       const Vec<D> r = list.separation(particles, i, entry);
@@ -112,11 +113,17 @@ Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
       double normal_velocity = strain_rate * r[1] * r[0];
       for (int d = 0; d < D; ++d) normal_velocity += (velocity[d][i] - velocity[d][j]) * r[d];
       const auto f = law.evaluate(overlap, normal_velocity / distance);
-      force += std::abs(f.elastic) + std::abs(f.dissipative);
-      moment += 0.5 * distance * (std::abs(f.elastic) + std::abs(f.dissipative));
+      const double magnitude = std::abs(f.elastic) + std::abs(f.dissipative);
+      for (const std::size_t g : {i, static_cast<std::size_t>(j)}) {
+        force[g] += magnitude;
+        moment[g] += distance * magnitude;
+      }
     }
-    scales.force = std::max(scales.force, force / particles.mass);
-    scales.moment = std::max(scales.moment, moment);
+  }
+  Scales scales;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    scales.force = std::max(scales.force, force[i] / particles.mass);
+    scales.moment = std::max(scales.moment, moment[i]);
   }
   return scales;
 }
@@ -181,7 +188,8 @@ LeesEdwards<D> constant_strain(const Box<D>& box, double gamma, double rate) {
 // L_x): A just above y = 0, B just below y = L_y at the x that puts B's image one period down
 // at r_A - dr. By paper eqs. 1-2 with n = dr / |dr| and v_n = [(v_A - v_B) + gamma_dot dr_y e_x].n:
 //   f = [k (sigma - |dr|) - eta v_n] n on A, -f on B,
-//   elastic_xy = 1/2 dr_x k (sigma - |dr|) n_y for each grain, contacts = 1 each.
+//   elastic_xy = dr_x k (sigma - |dr|) n_y for grain 0 (the pair's lower index) and 0 for
+//   grain 1, contacts = 1 each.
 template <int D>
 void expect_reference_pair_by_hand() {
   constexpr double kSide = 6.0, kGamma = 1.9, kRate = 0.4, kK = 1.3, kEta = 0.7;
@@ -227,15 +235,16 @@ void expect_reference_pair_by_hand() {
   }
   for (int g = 0; g < 2; ++g) {
     EXPECT_EQ(result.observables.contacts[g], 1u);
-    EXPECT_NEAR(result.observables.elastic_xy[g], 0.5 * dr[0] * elastic * n[1], 1e-12 * scale);
-    EXPECT_NEAR(result.observables.dissipative_xy[g], 0.5 * dr[0] * dissipative * n[1],
+    const double share = g == 0 ? 1.0 : 0.0;
+    EXPECT_NEAR(result.observables.elastic_xy[g], share * dr[0] * elastic * n[1], 1e-12 * scale);
+    EXPECT_NEAR(result.observables.dissipative_xy[g], share * dr[0] * dissipative * n[1],
                 1e-12 * scale);
-    EXPECT_NEAR(result.observables.virial_trace[g], 0.5 * (elastic + dissipative) * distance,
+    EXPECT_NEAR(result.observables.virial_trace[g], share * (elastic + dissipative) * distance,
                 1e-12 * scale);
-    EXPECT_NEAR(result.observables.elastic_energy[g], 0.5 * 0.5 * elastic * elastic / kK,
+    EXPECT_NEAR(result.observables.elastic_energy[g], share * 0.5 * elastic * elastic / kK,
                 1e-12 * scale);
     // overlap / smaller diameter (0.8)
-    EXPECT_NEAR(result.observables.overlap_ratio[g], (0.9 - distance) / 0.8, 1e-12);
+    EXPECT_NEAR(result.observables.overlap_ratio[g], share * (0.9 - distance) / 0.8, 1e-12);
   }
 }
 
@@ -405,6 +414,40 @@ TEST(OptimisedKernel, ShearCheckDetectsAListThatIgnoresDisplacements) {
             << " failing_steps=" << report.failures << " worst_force_rel=" << report.worst_force
             << "\n";
   EXPECT_GT(report.failures, 0);
+}
+
+// The phased task order makes the sums independent of the thread count: 1, 2 and 3 threads give
+// the same bits for forces and observables (the integrator and the stress depend on nothing
+// else that threads could reorder).
+template <int D>
+void expect_same_bits_for_any_thread_count(std::int64_t grains) {
+  auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 13));
+  testing::randomize_velocities(packing.particles, 0.1, 3);
+  const auto boundary = constant_strain<D>(packing.box, 0.4, 0.2);
+  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
+  list.build(packing.particles, boundary);
+  const auto& p = packing.particles;
+  const auto law = contact::spring_dashpot(1.0, 1.0);
+  const int threads_before = omp_get_max_threads();
+  std::vector<KernelResult<D>> results;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    results.push_back(optimised<D>(p, const_views<D>(p.velocity), list, 0.2, law));
+  }
+  omp_set_num_threads(threads_before);
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    for (int d = 0; d < D; ++d) EXPECT_EQ(results[k].acceleration[d], results[0].acceleration[d]);
+    EXPECT_EQ(results[k].observables.elastic_xy, results[0].observables.elastic_xy);
+    EXPECT_EQ(results[k].observables.dissipative_xy, results[0].observables.dissipative_xy);
+    EXPECT_EQ(results[k].observables.contacts, results[0].observables.contacts);
+  }
+}
+
+TEST(OptimisedKernel, SameBitsForAnyThreadCount2D) {
+  expect_same_bits_for_any_thread_count<2>(3000);
+}
+TEST(OptimisedKernel, SameBitsForAnyThreadCount3D) {
+  expect_same_bits_for_any_thread_count<3>(6000);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ void expect_list_equals_brute_force(Particles<D> particles, const Box<D>& box, d
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t entry = list.offsets()[i]; entry < list.offsets()[i + 1]; ++entry) {
       const std::uint32_t j = list.neighbors()[entry];
-      EXPECT_NE(j, i);
+      EXPECT_GT(j, i);  // a half list: each pair once, in the row of its lower index
       EXPECT_TRUE(listed.insert({static_cast<std::uint32_t>(i), j}).second) << "duplicate entry";
       // The stored image is the minimum image, and its code decodes to the shift used.
       const Vec<D> r = list.separation(particles, i, entry);
@@ -81,8 +81,7 @@ void expect_list_equals_brute_force(Particles<D> particles, const Box<D>& box, d
 
   std::size_t expected_pairs = 0, borderline = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) {
-      if (i == j) continue;
+    for (std::size_t j = i + 1; j < n; ++j) {
       const double distance = norm<D>(boundary.minimum_image(raw_difference(particles, i, j)));
       const double cutoff = particles.radius[i] + particles.radius[j] + kSkin;
       if (std::abs(distance - cutoff) < 1e-12) {
@@ -307,8 +306,7 @@ CriterionRun follow_prescribed_motion(double bound, Report report) {
       }
     }
     for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::size_t j = 0; j < p.size(); ++j) {
-        if (i == j) continue;
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
         const double distance = norm<D>(boundary.minimum_image(raw_difference(p, i, j)));
         if (distance < p.radius[i] + p.radius[j] && listed.count({i, j}) == 0) ++run.missing;
       }
@@ -440,6 +438,53 @@ void expect_sorted_by_cell(double gamma) {
 
 TEST(VerletList, BuildSortsGrainsByCell2D) { expect_sorted_by_cell<2>(0.7); }
 TEST(VerletList, BuildSortsGrainsByCell3D) { expect_sorted_by_cell<3>(1.9); }
+
+// The task layout behind the deterministic parallel force sums (header of verlet_list.hpp):
+// every row in exactly one task, every task in exactly one phase, tasks of one phase at least
+// three apart cyclically, and every pair of the list joining tasks at most one apart
+// cyclically, so that two tasks of one phase never touch the same grain.
+template <int D>
+void expect_phases_touch_disjoint_grains(std::int64_t grains) {
+  const auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 8));
+  auto p = packing.particles;
+  const auto boundary = at_strain<D>(packing.box, 0.7);
+  VerletList<D> list(2.0 * p.max_radius(), kSkin);
+  list.build(p, boundary);
+  const auto& tasks = list.task_begin();
+  const std::size_t task_count = tasks.size() - 1;
+  ASSERT_GE(task_count, 5u);  // enough layers for the check to mean something
+  EXPECT_EQ(tasks.front(), 0u);
+  EXPECT_EQ(tasks.back(), p.size());
+  std::vector<std::size_t> task_of(p.size());
+  for (std::size_t t = 0; t < task_count; ++t) {
+    ASSERT_LE(tasks[t], tasks[t + 1]);
+    for (std::uint32_t i = tasks[t]; i < tasks[t + 1]; ++i) task_of[i] = t;
+  }
+  auto cyclic_distance = [&](std::size_t a, std::size_t b) {
+    const std::size_t d = a > b ? a - b : b - a;
+    return std::min(d, task_count - d);
+  };
+  std::vector<int> seen(task_count, 0);
+  for (const auto& phase : list.phases()) {
+    for (std::uint32_t t : phase) ++seen[t];
+    for (std::uint32_t a : phase) {
+      for (std::uint32_t b : phase) {
+        if (a != b) {
+          EXPECT_GE(cyclic_distance(a, b), 3u) << a << " " << b;
+        }
+      }
+    }
+  }
+  for (int count : seen) EXPECT_EQ(count, 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t e = list.offsets()[i]; e < list.offsets()[i + 1]; ++e) {
+      EXPECT_LE(cyclic_distance(task_of[i], task_of[list.neighbors()[e]]), 1u);
+    }
+  }
+}
+
+TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000); }
+TEST(VerletList, PhasesTouchDisjointGrains3D) { expect_phases_touch_disjoint_grains<3>(8000); }
 
 }  // namespace
 }  // namespace granrheo
