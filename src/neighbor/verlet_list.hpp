@@ -243,50 +243,118 @@ class VerletList {
     return 3;
   }
 
-  // Visits every candidate j of grain i within the per-pair list cutoff sigma_ij + skin.
-  template <class Visitor>
-  void for_each_candidate(const Particles<D>& particles, const LeesEdwards<D>& boundary,
-                          std::size_t i, Visitor&& visit) const {
-    const Box<D>& box = boundary.box();
-    const double tilt = boundary.tilt();
+  // A run of consecutive cells, [first_cell, last_cell]: their grains are one contiguous range.
+  struct CellRun {
+    std::uint32_t first_cell = 0;
+    std::uint32_t last_cell = 0;
+  };
+
+  // The cells next to `cell` (itself included), each once, as runs along x (the fastest index
+  // of the cell order): up to 9 runs in 3D, 3 in 2D, more where x wraps. Their grains are the
+  // candidates of every grain of `cell`.
+  int stencil(std::uint32_t cell, std::array<CellRun, 27>& out) const {
     std::array<int, D> own_cell;
-    std::uint32_t rest = cell_of_[i];
     for (int d = 0; d < D; ++d) {
-      own_cell[d] = static_cast<int>(rest % static_cast<std::uint32_t>(cells_per_dim_[d]));
-      rest /= static_cast<std::uint32_t>(cells_per_dim_[d]);
+      own_cell[d] = static_cast<int>(cell % static_cast<std::uint32_t>(cells_per_dim_[d]));
+      cell /= static_cast<std::uint32_t>(cells_per_dim_[d]);
     }
     std::array<std::array<int, 3>, D> candidates;
     std::array<int, D> candidate_count;
-    for (int d = 0; d < D; ++d) candidate_count[d] = neighbor_cells(d, own_cell[d], candidates[d]);
-    const int total = D == 2 ? candidate_count[0] * candidate_count[1]
-                             : candidate_count[0] * candidate_count[1] * candidate_count[D - 1];
-    for (int combination = 0; combination < total; ++combination) {
-      int remainder = combination;
-      std::uint32_t cell = 0;
-      std::uint32_t stride = 1;
-      for (int d = 0; d < D; ++d) {
+    int rows = 1;
+    for (int d = 0; d < D; ++d) {
+      candidate_count[d] = neighbor_cells(d, own_cell[d], candidates[d]);
+      if (d > 0) rows *= candidate_count[d];
+    }
+    // The x cells in increasing order (at most three: insertion sort).
+    std::array<int, 3> x_cells = candidates[0];
+    for (int k = 1; k < candidate_count[0]; ++k) {
+      for (int m = k; m > 0 && x_cells[m - 1] > x_cells[m]; --m)
+        std::swap(x_cells[m - 1], x_cells[m]);
+    }
+    int runs = 0;
+    for (int row = 0; row < rows; ++row) {
+      int remainder = row;
+      std::uint32_t base = 0;
+      std::uint32_t stride = static_cast<std::uint32_t>(cells_per_dim_[0]);
+      for (int d = 1; d < D; ++d) {
         const int pick = remainder % candidate_count[d];
         remainder /= candidate_count[d];
-        cell += static_cast<std::uint32_t>(candidates[d][pick]) * stride;
+        base += static_cast<std::uint32_t>(candidates[d][pick]) * stride;
         stride *= static_cast<std::uint32_t>(cells_per_dim_[d]);
       }
-      // Half list: only j > i; grains are sorted by cell, so a cell's lower part is skipped.
-      const std::uint32_t first = std::max(cell_start_[cell], static_cast<std::uint32_t>(i + 1));
-      for (std::uint32_t j = first; j < cell_start_[cell + 1]; ++j) {
-        // Minimum image in sheared coordinates, where the Lees-Edwards box is simply periodic.
-        std::array<int, 3> image{0, 0, 0};
-        Vec<D> r;
-        for (int d = 1; d < D; ++d) {
-          r[d] = particles.position[d][i] - particles.position[d][j];
-          image[d] = nearest_period(r[d], box.length[d]);
-          r[d] -= image[d] * box.length[d];
+      // Sorted x cells merge into runs of consecutive indices.
+      for (int k = 0; k < candidate_count[0]; ++k) {
+        const auto x = static_cast<std::uint32_t>(x_cells[k]);
+        if (k > 0 && x == out[runs - 1].last_cell - base + 1) {
+          ++out[runs - 1].last_cell;
+        } else {
+          out[runs++] = {base + x, base + x};
         }
-        const double sheared = (particles.position[0][i] - tilt * particles.position[1][i]) -
-                               (particles.position[0][j] - tilt * particles.position[1][j]);
-        image[0] = nearest_period(sheared, box.length[0]);
-        r[0] = sheared - image[0] * box.length[0] + tilt * r[1];
-        const double reach = particles.radius[i] + particles.radius[j] + skin_;
-        if (dot<D>(r, r) < reach * reach) visit(j, encode(image));
+      }
+    }
+    return runs;
+  }
+
+  // Appends every j > i within the per-pair list cutoff sigma_ij + skin of grain i, with its
+  // image code. The distance test runs over contiguous ranges of grains with a branch-free
+  // minimum image (the compiler vectorises it); only the few hits are then encoded.
+  void collect_row(const Particles<D>& particles, const Box<D>& box, double tilt, std::size_t i,
+                   const std::array<CellRun, 27>& runs, int run_count,
+                   std::vector<std::uint32_t>& out_neighbors, std::vector<std::uint8_t>& out_images,
+                   std::vector<std::uint8_t>& hits) const {
+    const double* __restrict sheared = sheared_x_.data();
+    const double* __restrict radius = particles.radius.data();
+    const double* __restrict y = particles.position[1].data();
+    const double* __restrict z = particles.position[D - 1].data();
+    const double own_sheared = sheared[i];
+    const double own_y = y[i];
+    const double own_z = z[i];
+    const double own_reach = radius[i] + skin_;
+    const double length_x = box.length[0], length_y = box.length[1], length_z = box.length[D - 1];
+    std::uint8_t* __restrict hit = hits.data();
+    for (int k = 0; k < run_count; ++k) {
+      // Half list: only j > i; grains are sorted by cell, so a run's lower part is skipped.
+      const std::uint32_t first =
+          std::max(cell_start_[runs[k].first_cell], static_cast<std::uint32_t>(i + 1));
+      const std::uint32_t last = cell_start_[runs[k].last_cell + 1];
+      if (first >= last) continue;
+      const std::uint32_t count = last - first;
+      if (hits.size() < count) {
+        hits.resize(count);
+        hit = hits.data();
+      }
+      // Minimum image in sheared coordinates, where the Lees-Edwards box is simply periodic:
+      // each wrapped difference is shifted by one period when it exceeds half of it.
+      const double* __restrict run_y = y + first;
+      const double* __restrict run_z = z + first;
+      const double* __restrict run_sheared = sheared + first;
+      const double* __restrict run_radius = radius + first;
+      for (std::size_t m = 0; m < count; ++m) {
+        double dy = own_y - run_y[m];
+        dy += (dy < -0.5 * length_y ? length_y : 0.0) - (dy > 0.5 * length_y ? length_y : 0.0);
+        double ds = own_sheared - run_sheared[m];
+        ds += (ds < -0.5 * length_x ? length_x : 0.0) - (ds > 0.5 * length_x ? length_x : 0.0);
+        const double dx = ds + tilt * dy;
+        double distance_squared = dx * dx + dy * dy;
+        if constexpr (D == 3) {
+          double dz = own_z - run_z[m];
+          dz += (dz < -0.5 * length_z ? length_z : 0.0) - (dz > 0.5 * length_z ? length_z : 0.0);
+          distance_squared += dz * dz;
+        }
+        const double reach = own_reach + run_radius[m];
+        hit[m] = static_cast<std::uint8_t>(distance_squared < reach * reach);
+      }
+      for (std::uint32_t m = 0; m < count; ++m) {
+        if (!hit[m]) continue;
+        const std::uint32_t j = first + m;
+        std::array<int, 3> image{0, 0, 0};
+        image[0] = nearest_period(own_sheared - sheared[j], length_x);
+        for (int d = 1; d < D; ++d) {
+          image[d] =
+              nearest_period(particles.position[d][i] - particles.position[d][j], box.length[d]);
+        }
+        out_neighbors.push_back(j);
+        out_images.push_back(encode(image));
       }
     }
   }
@@ -329,9 +397,16 @@ class VerletList {
   // filling second would scan the candidates twice.)
   void fill_list(const Particles<D>& particles, const LeesEdwards<D>& boundary) {
     const std::size_t n = particles.size();
+    const Box<D>& box = boundary.box();
+    const double tilt = boundary.tilt();
+    sheared_x_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      sheared_x_[i] = particles.position[0][i] - tilt * particles.position[1][i];
+    }
     offsets_.assign(n + 1, 0);
     block_neighbors_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     block_images_.resize(block_neighbors_.size());
+    block_hits_.resize(block_neighbors_.size());
 #pragma omp parallel
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
@@ -342,12 +417,18 @@ class VerletList {
       std::vector<std::uint8_t>& block_images = block_images_[thread];
       block_neighbors.clear();
       block_images.clear();
+      std::array<CellRun, 27> cells{};
+      int cell_count = 0;
+      std::uint32_t stencil_cell = ~0u;
       for (std::size_t i = begin; i < end; ++i) {
+        // Grains are sorted by cell: the stencil changes only at a cell boundary.
+        if (cell_of_[i] != stencil_cell) {
+          stencil_cell = cell_of_[i];
+          cell_count = stencil(stencil_cell, cells);
+        }
         const std::size_t before = block_neighbors.size();
-        for_each_candidate(particles, boundary, i, [&](std::uint32_t j, std::uint8_t code) {
-          block_neighbors.push_back(j);
-          block_images.push_back(code);
-        });
+        collect_row(particles, box, tilt, i, cells, cell_count, block_neighbors, block_images,
+                    block_hits_[thread]);
         offsets_[i + 1] = static_cast<std::uint32_t>(block_neighbors.size() - before);
       }
 #pragma omp barrier
@@ -373,6 +454,8 @@ class VerletList {
   std::array<int, D> cells_per_dim_{};
   std::vector<std::uint32_t> cell_of_, cell_start_, cursor_, order_, scratch_id_;
   std::vector<double> scratch_;
+  std::vector<double> sheared_x_;                      // x - tilt y of each grain at the build
+  std::vector<std::vector<std::uint8_t>> block_hits_;  // per-thread scratch of collect_row
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint8_t> images_;
   std::vector<std::uint32_t> task_begin_;
