@@ -1,18 +1,19 @@
 // The pair loop, written once for every contact law (HOOMD-style evaluator + loop).
 //
 // A step's force evaluations share their positions, so the work is split in two:
-//   ContactSet::find   once per step: for each pair of the half list (see
-//                      neighbor/verlet_list.hpp), r_ij = r_i - r_j - image shift; the pairs
-//                      with |r_ij| < sigma_ij are kept with n_ij = r_ij / |r_ij|, the overlap
-//                      sigma_ij - |r_ij| and the streaming term gamma_dot r_ij,x r_ij,y / |r_ij|.
-//   ContactSet::apply  per evaluation (predictor and corrections): for each kept contact
-//                      v_ij = (v_i - v_j) . n_ij + gamma_dot r_ij,x r_ij,y / |r_ij|
-//                      i.e. [(v_i - v_j) + gamma_dot r_ij,y e_x] . n_ij with peculiar v: the
-//                      streaming term turns them into the full relative velocity the dashpot
-//                      needs (paper eq. 2), and across the Lees-Edwards boundary r_ij,y includes
-//                      the image period, which supplies the image velocity shift gamma_dot L_y.
-//                      The force (f_el + f_dis) n_ij (paper eqs. 1-2) is added to i and
-//                      subtracted from j: momentum is conserved to round-off.
+//   ContactSet::find_and_apply  the step's first evaluation: for each pair of the half list
+//              (see neighbor/verlet_list.hpp), r_ij = r_i - r_j - image shift; the pairs with
+//              |r_ij| < sigma_ij are kept with n_ij = r_ij / |r_ij|, the overlap
+//              sigma_ij - |r_ij| and the streaming term gamma_dot r_ij,x r_ij,y / |r_ij|, and
+//              their forces are added as in apply.
+//   ContactSet::apply  each further evaluation (the corrections), over the kept contacts:
+//              v_ij = (v_i - v_j) . n_ij + gamma_dot r_ij,x r_ij,y / |r_ij|
+//              i.e. [(v_i - v_j) + gamma_dot r_ij,y e_x] . n_ij with peculiar v: the streaming
+//              term turns them into the full relative velocity the dashpot needs (paper eq. 2),
+//              and across the Lees-Edwards boundary r_ij,y includes the image period, which
+//              supplies the image velocity shift gamma_dot L_y. The force (f_el + f_dis) n_ij
+//              (paper eqs. 1-2) is added to i and subtracted from j: momentum is conserved to
+//              round-off.
 // The velocity-dependent pass touches only the contacts (about 57% of the list entries in the
 // paper's 3D packing) and needs no square root or division.
 //
@@ -67,25 +68,23 @@ using MutableArrays = std::type_identity_t<std::array<double*, D>>;
 template <int D>
 class ContactSet {
  public:
-  // The overlapping pairs of `list` at the particles' current positions; `strain_rate` is that
-  // of the step (the streaming term is stored with it).
-  void find(const Particles<D>& particles, const VerletList<D>& list, double strain_rate) {
+  // The first force evaluation at new positions: finds the overlapping pairs of `list` (and
+  // keeps them for `apply`) while it adds their forces, in one pass over the list.
+  // `strain_rate` is that of the step (the streaming term is stored with it). Writes the
+  // contact forces / m into `acceleration` (overwritten, not added to).
+  template <bool Observe, class Law>
+  void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
+                      const VerletList<D>& list, double strain_rate, const Law& law,
+                      MutableArrays<D> acceleration, GrainObservables* observables) {
     const std::size_t n = particles.size();
-    const std::size_t capacity = list.pair_entries();
-    row_begin_.resize(n);
-    row_end_.resize(n);
-    if (partner_.size() < capacity) {
-      partner_.resize(capacity);
-      overlap_.resize(capacity);
-      streaming_.resize(capacity);
-      for (int d = 0; d < D; ++d) normal_[d].resize(capacity);
-    }
+    reserve(n, list.pair_entries());
     const auto& tasks = list.task_begin();
     const std::uint32_t* __restrict row = list.offsets().data();
     const std::uint32_t* __restrict neighbor = list.neighbors().data();
     const std::uint8_t* __restrict image = list.images().data();
     const auto& shifts = list.image_shifts();
     const double* __restrict radius = particles.radius.data();
+    const double inverse_mass = 1.0 / particles.mass;
     ConstArrays<D> position;
     for (int d = 0; d < D; ++d) position[d] = particles.position[d].data();
     std::uint32_t* __restrict partner = partner_.data();
@@ -93,40 +92,87 @@ class ContactSet {
     double* __restrict streaming = streaming_.data();
     std::array<double*, D> normal;
     for (int d = 0; d < D; ++d) normal[d] = normal_[d].data();
-    const auto task_count = static_cast<std::ptrdiff_t>(tasks.size()) - 1;
+    if constexpr (Observe) observables->resize(n);
 
-#pragma omp parallel for schedule(dynamic)
-    for (std::ptrdiff_t task = 0; task < task_count; ++task) {
-      // A task's contacts are packed from the slot of its first list entry: a row never has
-      // more contacts than entries, so tasks cannot overlap.
-      std::uint32_t slot = row[tasks[task]];
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        std::array<double, D> own_position;
-        for (int d = 0; d < D; ++d) own_position[d] = position[d][i];
-        const double own_radius = radius[i];
-        row_begin_[i] = slot;
-        // Branch-free compaction: every entry is written at `slot`, which advances only for a
-        // contact (about half the entries are contacts, so a branch would be mispredicted).
-        for (std::uint32_t entry = row[i]; entry < row[i + 1]; ++entry) {
-          const std::uint32_t j = neighbor[entry];
-          const std::uint8_t code = image[entry];
-          std::array<double, D> r;
-          double distance_squared = 0.0;
-          for (int d = 0; d < D; ++d) {
-            r[d] = own_position[d] - position[d][j] - shifts[d][code];
-            distance_squared += r[d] * r[d];
+#pragma omp parallel
+    {
+      zero(n, acceleration);
+      for (const std::vector<std::uint32_t>& phase : list.phases()) {
+#pragma omp for schedule(dynamic)
+        for (std::size_t k = 0; k < phase.size(); ++k) {
+          const std::uint32_t task = phase[k];
+          // A task's contacts are packed from the slot of its first list entry: a row never has
+          // more contacts than entries, so tasks cannot overlap.
+          std::uint32_t slot = row[tasks[task]];
+          for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+            std::array<double, D> own_position, own_velocity, force{};
+            for (int d = 0; d < D; ++d) {
+              own_position[d] = position[d][i];
+              own_velocity[d] = velocity[d][i];
+            }
+            const double own_radius = radius[i];
+            RowSums sums;
+            row_begin_[i] = slot;
+            // The row's entries in blocks: first the separations and the contact test of a
+            // whole block (independent iterations, so the loads and arithmetic of several
+            // entries overlap), with the contacts' positions in the block collected without a
+            // branch; then the square root, division and force for the contacts only (about
+            // half the entries; a branch per entry would be mispredicted constantly).
+            for (std::uint32_t block = row[i]; block < row[i + 1]; block += kBlock) {
+              const std::uint32_t block_size = std::min<std::uint32_t>(kBlock, row[i + 1] - block);
+              std::array<std::array<double, kBlock>, D> r;
+              std::array<double, kBlock> distance_squared;
+              std::array<std::uint32_t, kBlock> contact_at;
+              std::uint32_t contacts = 0;
+              for (std::uint32_t m = 0; m < block_size; ++m) {
+                const std::uint32_t j = neighbor[block + m];
+                const std::uint8_t code = image[block + m];
+                double squared = 0.0;
+                for (int d = 0; d < D; ++d) {
+                  r[d][m] = own_position[d] - position[d][j] - shifts[d][code];
+                  squared += r[d][m] * r[d][m];
+                }
+                distance_squared[m] = squared;
+                const double contact_distance = own_radius + radius[j];
+                contact_at[contacts] = m;
+                contacts +=
+                    static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
+              }
+              for (std::uint32_t c = 0; c < contacts; ++c) {
+                const std::uint32_t m = contact_at[c];
+                const std::uint32_t j = neighbor[block + m];
+                const double distance = std::sqrt(distance_squared[m]);
+                const double inverse_distance = 1.0 / distance;
+                std::array<double, D> unit;
+                for (int d = 0; d < D; ++d) unit[d] = r[d][m] * inverse_distance;
+                const double pair_overlap = own_radius + radius[j] - distance;
+                const double pair_streaming = strain_rate * r[0][m] * r[1][m] * inverse_distance;
+                partner[slot] = j;
+                for (int d = 0; d < D; ++d) normal[d][slot] = unit[d];
+                overlap[slot] = pair_overlap;
+                streaming[slot] = pair_streaming;
+                ++slot;
+                double normal_velocity = pair_streaming;
+                for (int d = 0; d < D; ++d) {
+                  normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
+                }
+                const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
+                const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
+                for (int d = 0; d < D; ++d) {
+                  force[d] += magnitude * unit[d];
+                  acceleration[d][j] -= magnitude * unit[d];
+                }
+                if constexpr (Observe) {
+                  sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
+                  ++observables->contacts[j];
+                }
+              }
+            }
+            row_end_[i] = slot;
+            for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+            if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
           }
-          const double contact_distance = own_radius + radius[j];
-          const double distance = std::sqrt(distance_squared);
-          const double inverse_distance = 1.0 / distance;
-          partner[slot] = j;
-          for (int d = 0; d < D; ++d) normal[d][slot] = r[d] * inverse_distance;
-          overlap[slot] = contact_distance - distance;
-          streaming[slot] = strain_rate * r[0] * r[1] * inverse_distance;
-          slot +=
-              static_cast<std::uint32_t>(distance_squared < contact_distance * contact_distance);
         }
-        row_end_[i] = slot;
       }
     }
   }
@@ -149,10 +195,7 @@ class ContactSet {
 
 #pragma omp parallel
     {
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        for (int d = 0; d < D; ++d) acceleration[d][i] = 0.0;
-      }
+      zero(n, acceleration);
       for (const std::vector<std::uint32_t>& phase : list.phases()) {
 #pragma omp for schedule(dynamic)
         for (std::size_t k = 0; k < phase.size(); ++k) {
@@ -160,8 +203,7 @@ class ContactSet {
           for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
             std::array<double, D> own_velocity, force{};
             for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
-            double elastic_xy = 0.0, dissipative_xy = 0.0, virial = 0.0, energy = 0.0;
-            double overlap_ratio = 0.0;
+            RowSums sums;
             for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
               const std::uint32_t j = partner[c];
               double normal_velocity = streaming[c];
@@ -175,27 +217,15 @@ class ContactSet {
                 acceleration[d][j] -= magnitude * normal[d][c];
               }
               if constexpr (Observe) {
-                const double distance = radius[i] + radius[j] - overlap[c];
-                // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial, eq. (7).
-                const double shear_factor = distance * normal[0][c] * normal[1][c];
-                elastic_xy += shear_factor * f.elastic;
-                dissipative_xy += shear_factor * f.dissipative;
-                virial += (f.elastic + f.dissipative) * distance;
-                energy += law.energy(overlap[c]);
-                overlap_ratio =
-                    std::max(overlap_ratio, overlap[c] / (2.0 * std::min(radius[i], radius[j])));
+                std::array<double, D> unit;
+                for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+                sums.add(law, f, overlap[c], radius[i] + radius[j] - overlap[c], unit, radius[i],
+                         radius[j]);
                 ++observables->contacts[j];
               }
             }
             for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-            if constexpr (Observe) {
-              observables->elastic_xy[i] = elastic_xy;
-              observables->dissipative_xy[i] = dissipative_xy;
-              observables->virial_trace[i] = virial;
-              observables->elastic_energy[i] = energy;
-              observables->overlap_ratio[i] = overlap_ratio;
-              observables->contacts[i] += row_end_[i] - row_begin_[i];
-            }
+            if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
           }
         }
       }
@@ -223,6 +253,57 @@ class ContactSet {
   }
 
  private:
+  // Entries per block of find_and_apply (rows are shorter: about 6 entries in the paper's 3D
+  // packing, 3 in 2D).
+  static constexpr std::uint32_t kBlock = 16;
+
+  // One row's shares of the stress sums (paper eq. 7): each contact's whole term.
+  struct RowSums {
+    double elastic_xy = 0.0, dissipative_xy = 0.0, virial = 0.0, energy = 0.0;
+    double overlap_ratio = 0.0;
+
+    template <class Law>
+    void add(const Law& law, const contact::NormalForce& f, double overlap, double distance,
+             const std::array<double, D>& unit, double radius_i, double radius_j) {
+      // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial.
+      const double shear_factor = distance * unit[0] * unit[1];
+      elastic_xy += shear_factor * f.elastic;
+      dissipative_xy += shear_factor * f.dissipative;
+      virial += (f.elastic + f.dissipative) * distance;
+      energy += law.energy(overlap);
+      overlap_ratio = std::max(overlap_ratio, overlap / (2.0 * std::min(radius_i, radius_j)));
+    }
+
+    void store(GrainObservables& observables, std::size_t i, std::uint32_t row_contacts) const {
+      observables.elastic_xy[i] = elastic_xy;
+      observables.dissipative_xy[i] = dissipative_xy;
+      observables.virial_trace[i] = virial;
+      observables.elastic_energy[i] = energy;
+      observables.overlap_ratio[i] = overlap_ratio;
+      observables.contacts[i] += row_contacts;
+    }
+  };
+
+  // Inside a parallel region: shares the zeroing among the threads (ends with a barrier).
+  static void zero(std::size_t n, MutableArrays<D> values) {
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int d = 0; d < D; ++d) values[d][i] = 0.0;
+    }
+  }
+
+  // Slots for a list of `entries` (contacts never outnumber entries); grows only.
+  void reserve(std::size_t grains, std::size_t entries) {
+    row_begin_.resize(grains);
+    row_end_.resize(grains);
+    if (partner_.size() < entries) {
+      partner_.resize(entries);
+      overlap_.resize(entries);
+      streaming_.resize(entries);
+      for (int d = 0; d < D; ++d) normal_[d].resize(entries);
+    }
+  }
+
   std::vector<std::uint32_t> row_begin_, row_end_;  // per grain: its contacts' slots
   std::vector<std::uint32_t> partner_;              // per slot: j
   std::array<std::vector<double>, D> normal_;       // per slot: n_ij
@@ -230,15 +311,15 @@ class ContactSet {
   std::vector<double> streaming_;                   // per slot: gamma_dot r_x r_y / |r_ij|
 };
 
-// Contact forces / m in one call (find, then apply), for callers that evaluate once per
+// Contact forces / m in one call (find_and_apply), for callers that evaluate once per
 // configuration (FIRE, tests). `contacts` is the caller's scratch.
 template <bool Observe, int D, class Law>
 void compute_contact_forces(const Particles<D>& particles, ConstArrays<D> velocity,
                             const VerletList<D>& list, double strain_rate, const Law& law,
                             MutableArrays<D> acceleration, GrainObservables* observables,
                             ContactSet<D>& contacts) {
-  contacts.find(particles, list, strain_rate);
-  contacts.template apply<Observe>(particles, velocity, list, law, acceleration, observables);
+  contacts.template find_and_apply<Observe>(particles, velocity, list, strain_rate, law,
+                                            acceleration, observables);
 }
 
 template <bool Observe, int D, class Law>

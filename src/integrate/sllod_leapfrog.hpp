@@ -62,14 +62,12 @@ class SllodLeapfrog {
     const double half_dt = 0.5 * dt_;
 
     for (int d = 0; d < D; ++d) predicted_[d].resize(count);
-    // The positions are fixed during the step: the contacts and their geometry are found once
-    // for all of its force evaluations.
-    contacts_.find(particles, list, strain_rate);
     // 1. predicted full-step velocity from the previous acceleration, then `corrections_`
     //    fixed-point updates from the new one; the last evaluation is the step's force.
     for (int pass = 0; pass <= corrections_; ++pass) {
       predict_full_step_velocity(particles);
-      evaluate(particles, list, strain_rate, pass == corrections_ ? observables : nullptr);
+      evaluate(particles, list, strain_rate, pass == 0,
+               pass == corrections_ ? observables : nullptr);
     }
     if (observables != nullptr) record_kinetic(particles, *observables);
 
@@ -109,7 +107,9 @@ class SllodLeapfrog {
   }
 
   // 2. a_n from the forces at r_n and the predicted velocity, plus the SLLOD term.
-  void evaluate(Particles<D>& particles, const VerletList<D>& list, double strain_rate,
+  // The positions are fixed during the step: the first evaluation finds the contacts and
+  // their geometry, the corrections reuse them.
+  void evaluate(Particles<D>& particles, const VerletList<D>& list, double strain_rate, bool first,
                 GrainObservables* observables) {
     const std::size_t count = particles.size();
     ConstArrays<D> predicted;
@@ -118,7 +118,13 @@ class SllodLeapfrog {
       predicted[d] = predicted_[d].data();
       acceleration[d] = particles.acceleration[d].data();
     }
-    if (observables != nullptr) {
+    if (first && observables != nullptr) {
+      contacts_.template find_and_apply<true>(particles, predicted, list, strain_rate, law_,
+                                              acceleration, observables);
+    } else if (first) {
+      contacts_.template find_and_apply<false>(particles, predicted, list, strain_rate, law_,
+                                               acceleration, nullptr);
+    } else if (observables != nullptr) {
       contacts_.template apply<true>(particles, predicted, list, law_, acceleration, observables);
     } else {
       contacts_.template apply<false>(particles, predicted, list, law_, acceleration, nullptr);
