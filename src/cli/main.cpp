@@ -1,10 +1,27 @@
 // The granrheo command line: thin wiring of the subcommands.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
 
+#include "cli/export_command.hpp"
 #include "cli/fit_command.hpp"
 #include "cli/model_command.hpp"
 #include "cli/plot_command.hpp"
 #include "cli/run_command.hpp"
+#include "io/config.hpp"
+
+namespace {
+
+// The error line stays one line whatever the exception's text holds.
+std::string one_line(std::string text) {
+  std::replace_if(
+      text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  return text;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"granrheo: a virtual rheometer for jammed granular matter"};
@@ -27,6 +44,9 @@ int main(int argc, char** argv) {
   run_app->add_option("--threads", run.threads, "OpenMP threads (output is identical for any)")
       ->check(CLI::Range(1, 4096));
   run_app->add_flag("--quiet", run.quiet, "No progress or messages on stderr");
+  run_app->add_option("--resume", run.resume_dir,
+                      "Continue the run in DIR from its checkpoint, with DIR/config.toml");
+  run_app->add_flag("--overwrite", run.overwrite, "Replace another run's output in the directory");
 
   granrheo::cli::ModelOptions model;
   CLI::App* model_app = app.add_subcommand(
@@ -65,6 +85,23 @@ int main(int argc, char** argv) {
   plot_app->add_option("--title", plot.title, "Figure title");
   plot_app->add_flag("--all", plot.all, "Keep the transient rows");
 
+  granrheo::cli::ExportOptions export_lammps;
+  CLI::App* export_app = app.add_subcommand(
+      "export-lammps",
+      "Prepare the packing `granrheo run` would shear and write it as a LAMMPS data file");
+  export_app->add_option("config", export_lammps.config_path,
+                         "TOML config; without it, the built-in default");
+  export_app
+      ->add_option("--set", export_lammps.overrides,
+                   "Override a key: section.key=value (repeatable)")
+      ->allow_extra_args(false);
+  export_app->add_option("--out", export_lammps.output, "Data file (default packing.data)");
+  export_app->add_option("--sample", export_lammps.sample,
+                         "Ensemble sample K: the packing of seed system.seed + K (default 0)");
+  export_app->add_option("--threads", export_lammps.threads, "OpenMP threads")
+      ->check(CLI::Range(1, 4096));
+  export_app->add_flag("--quiet", export_lammps.quiet, "No message on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -72,9 +109,21 @@ int main(int argc, char** argv) {
     // Usage errors are bad input: exit code 2, like a bad config.
     return code == 0 ? 0 : 2;
   }
-  if (run_app->parsed()) return granrheo::cli::run_command(run);
-  if (model_app->parsed()) return granrheo::cli::model_command(model);
-  if (fit_app->parsed()) return granrheo::cli::fit_command(fit);
-  if (plot_app->parsed()) return granrheo::cli::plot_command(plot);
+  // The subcommands answer bad input themselves (one line, exit code 2). Whatever still escapes
+  // them gets the same one line instead of std::terminate's abort: a ConfigError is bad input
+  // (2), anything else a failure of the run (1).
+  try {
+    if (run_app->parsed()) return granrheo::cli::run_command(run);
+    if (model_app->parsed()) return granrheo::cli::model_command(model);
+    if (fit_app->parsed()) return granrheo::cli::fit_command(fit);
+    if (plot_app->parsed()) return granrheo::cli::plot_command(plot);
+    if (export_app->parsed()) return granrheo::cli::export_lammps_command(export_lammps);
+  } catch (const granrheo::io::ConfigError& error) {
+    std::fprintf(stderr, "granrheo: error: %s\n", one_line(error.what()).c_str());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "granrheo: error: %s\n", one_line(error.what()).c_str());
+    return 1;
+  }
   return 0;
 }

@@ -11,10 +11,14 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "analysis/lissajous.hpp"
 #include "cli/setup.hpp"
+#include "cli/signals.hpp"
+#include "io/checkpoint.hpp"
 #include "io/config.hpp"
+#include "io/durable_file.hpp"
 #include "io/rheology_report.hpp"
 #include "io/summary.hpp"
 #include "io/timeseries.hpp"
@@ -30,11 +34,38 @@ namespace {
 constexpr const char* kVersion = GRANRHEO_VERSION;
 
 io::Config resolve_config(const RunOptions& options) {
+  if (options.resume_dir) {
+    if (options.config_path) {
+      throw io::ConfigError("--resume: the config is DIR/config.toml; drop the CONFIG argument");
+    }
+    if (options.output_dir && *options.output_dir != *options.resume_dir) {
+      throw io::ConfigError("--resume: the run continues in its own directory; drop --out");
+    }
+    if (options.overwrite) throw io::ConfigError("--resume and --overwrite exclude each other");
+  }
   io::Config config =
-      options.config_path ? io::load_config_file(*options.config_path) : io::Config{};
+      options.resume_dir
+          ? io::load_config_file(
+                (std::filesystem::path(*options.resume_dir) / "config.toml").string())
+      : options.config_path ? io::load_config_file(*options.config_path)
+                            : io::Config{};
   for (const std::string& assignment : options.overrides) io::apply_override(config, assignment);
-  if (options.output_dir) config.output.dir = *options.output_dir;
+  if (options.resume_dir) {
+    config.output.dir = *options.resume_dir;
+  } else if (options.output_dir) {
+    config.output.dir = *options.output_dir;
+  }
   io::validate(config);
+  if (config.output.checkpoint_every < 0) {
+    throw io::ConfigError(fmt::format(
+        "output.checkpoint_every: expected checkpoint_every >= 0 (0: none by step count), got {}",
+        config.output.checkpoint_every));
+  }
+  if (!(config.output.checkpoint_interval_s >= 0.0)) {
+    throw io::ConfigError(fmt::format(
+        "output.checkpoint_interval_s: expected a time >= 0 s (0: none by time), got {}",
+        config.output.checkpoint_interval_s));
+  }
   return config;
 }
 
@@ -82,7 +113,10 @@ class ProgressLine {
     next_update_s_ = progress.elapsed_s + 0.25;
     const double fraction = static_cast<double>(progress.step) /
                             static_cast<double>(std::max<Step>(1, progress.total_steps));
-    const double rate = progress.elapsed_s > 0 ? progress.step / progress.elapsed_s : 0.0;
+    const double rate =
+        progress.elapsed_s > 0
+            ? static_cast<double>(progress.step - progress.first_step) / progress.elapsed_s
+            : 0.0;
     const double eta_s = rate > 0 ? (progress.total_steps - progress.step) / rate : 0.0;
     fmt::print(stderr, "\r  {:5.1f}%  cycle {:.2f}/{:g}  {:.0f} steps/s  ETA {:.0f} s   ",
                100.0 * fraction, progress.cycle, total_cycles, rate, eta_s);
@@ -134,6 +168,81 @@ void write_rheology(const std::filesystem::path& dir, const io::Config& config,
   }
 }
 
+// Per-sample bookkeeping of checkpoints: where the sample's files are, what its checkpoint
+// holds on a resume, and what the next checkpoint must record.
+template <int D>
+struct SampleFiles {
+  std::filesystem::path dir;
+  std::uint64_t seed = 0;
+  std::optional<io::CheckpointImage> image;  // a resumed sample's checkpoint, until restored
+  std::optional<protocol::ResumedSample<D>> resumed;
+  io::SampleCheckpoint checkpoint;  // resumed: the loaded one; then the last one written
+  Step checkpoint_step = -1;        // step of the last valid checkpoint on disk, -1: none
+  std::int64_t rows = 0;
+  std::unique_ptr<io::TimeseriesWriter> timeseries;
+  std::unique_ptr<io::AppendOnlyFile> trajectory;
+
+  std::string checkpoint_path() const { return (dir / "checkpoint.bin").string(); }
+};
+
+// Loads and checks every checkpoint of a resumed run before any file is touched; throws
+// io::CheckpointError or io::OutputError naming the problem.
+template <int D>
+void load_resume_points(std::vector<SampleFiles<D>>& files, const io::Config& config,
+                        const protocol::ShearRun& run) {
+  namespace fs = std::filesystem;
+  const Step steps = protocol::total_steps(run);
+  for (SampleFiles<D>& sample : files) {
+    if (!fs::exists(sample.checkpoint_path())) continue;
+    io::CheckpointImage image = io::load_checkpoint(sample.checkpoint_path());
+    io::check_checkpoint_config(image, config);
+    io::SampleCheckpoint& checkpoint = sample.checkpoint;
+    protocol::Packing<D> packing = io::checkpoint_packing<D>(image, checkpoint);
+    auto fail = [&](const std::string& what) {
+      throw io::CheckpointError(fmt::format("{}: {}", image.name, what));
+    };
+    if (checkpoint.seed != sample.seed) {
+      fail(fmt::format("holds the sample of seed {}, expected seed {}", checkpoint.seed,
+                       sample.seed));
+    }
+    if (packing.particles.size() != static_cast<std::size_t>(config.system.n)) {
+      fail(
+          fmt::format("holds {} grains, the config {}", packing.particles.size(), config.system.n));
+    }
+    if (checkpoint.run.step > steps) {
+      fail(fmt::format("is at step {}, past the run's {} steps", checkpoint.run.step, steps));
+    }
+    const std::string timeseries = (sample.dir / "timeseries.csv").string();
+    const std::string prefix = io::read_prefix(timeseries, checkpoint.timeseries.bytes);
+    if (io::fnv1a(prefix) != checkpoint.timeseries.hash) {
+      throw io::CheckpointError(fmt::format(
+          "{}: its first {} bytes differ from those the checkpoint recorded (edited, or another "
+          "run's file)",
+          timeseries, checkpoint.timeseries.bytes));
+    }
+    std::vector<protocol::OutputRow> rows = io::parse_rows(prefix, timeseries);
+    if (static_cast<std::int64_t>(rows.size()) != checkpoint.rows) {
+      fail(fmt::format("records {} rows, {} holds {}", checkpoint.rows, timeseries, rows.size()));
+    }
+    if (run.trajectory_every > 0) {
+      const fs::path trajectory = sample.dir / "trajectory.xyz";
+      std::error_code error;
+      const auto size = fs::file_size(trajectory, error);
+      if (error || static_cast<std::int64_t>(size) < checkpoint.trajectory.bytes) {
+        throw io::CheckpointError(
+            fmt::format("{}: shorter than the {} bytes the checkpoint "
+                        "recorded",
+                        trajectory.string(), checkpoint.trajectory.bytes));
+      }
+    }
+    sample.rows = checkpoint.rows;
+    sample.checkpoint_step = checkpoint.run.step;
+    sample.resumed =
+        protocol::ResumedSample<D>{std::move(packing), checkpoint.preparation_s, std::move(rows)};
+    sample.image = std::move(image);
+  }
+}
+
 template <int D>
 int run_dimension(const io::Config& config, const RunOptions& options) {
   namespace fs = std::filesystem;
@@ -146,31 +255,104 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
   const protocol::PackingSpec spec = packing_spec(config);
   const protocol::ShearRun run = shear_run(config);
   const Step steps = protocol::total_steps(run);
+  const std::uint64_t hash = io::config_hash(config);
+
+  // One set of files per sample: the top level for a single sample, sample-K/ for an ensemble
+  // (the top level then holds the ensemble mean, written at the end).
+  std::vector<SampleFiles<D>> files(static_cast<std::size_t>(samples));
+  for (int k = 0; k < samples; ++k) {
+    files[static_cast<std::size_t>(k)].dir = samples == 1 ? dir : dir / fmt::format("sample-{}", k);
+    files[static_cast<std::size_t>(k)].seed = spec.seed + static_cast<std::uint64_t>(k);
+  }
+  if (options.resume_dir) {
+    try {
+      load_resume_points<D>(files, config, run);
+    } catch (const std::runtime_error& problem) {  // CheckpointError, OutputError
+      fmt::print(stderr, "granrheo: error: {}; nothing was changed\n", problem.what());
+      return 2;
+    }
+  }
+  const bool any_resumed =
+      std::any_of(files.begin(), files.end(), [](const auto& f) { return f.resumed.has_value(); });
   say(fmt::format(
       "granrheo: {} sample{} of {} grains in {}D at phi = {} (seed {}), gamma0 = {}, "
       "omega = {}, {} cycles = {} steps -> {}",
       samples, samples > 1 ? "s" : "", config.system.n, D, config.system.phi, config.system.seed,
       config.shear.gamma0, config.shear.omega, config.shear.cycles, steps, dir.string()));
-
-  // One writer per sample: the top-level timeseries.csv for a single sample, sample-K/ for an
-  // ensemble (the top level then holds the ensemble mean, written at the end).
-  // Likewise trajectory.xyz, when output.trajectory_every > 0.
-  std::vector<std::unique_ptr<io::TimeseriesWriter>> writers;
-  std::vector<std::unique_ptr<io::TrajectoryWriter>> trajectories;
-  for (int k = 0; k < samples; ++k) {
-    fs::path sample_dir = samples == 1 ? dir : dir / fmt::format("sample-{}", k);
-    fs::create_directories(sample_dir);
-    writers.push_back(
-        std::make_unique<io::TimeseriesWriter>((sample_dir / "timeseries.csv").string()));
+  if (options.resume_dir) {
+    say(any_resumed
+            ? fmt::format(
+                  "granrheo: resuming from step {}{}",
+                  files.front().checkpoint_step >= 0 ? files.front().checkpoint_step : Step{0},
+                  samples > 1 ? " (sample 0)" : "")
+            : fmt::format("granrheo: no checkpoint in {}: starting from step 0", dir.string()));
+  }
+  for (SampleFiles<D>& sample : files) {
+    fs::create_directories(sample.dir);
+    const std::string timeseries = (sample.dir / "timeseries.csv").string();
+    const std::string trajectory = (sample.dir / "trajectory.xyz").string();
+    if (sample.resumed) {
+      sample.timeseries =
+          std::make_unique<io::TimeseriesWriter>(timeseries, sample.checkpoint.timeseries);
+    } else {
+      sample.timeseries = std::make_unique<io::TimeseriesWriter>(timeseries);
+    }
     if (run.trajectory_every > 0) {
-      trajectories.push_back(
-          std::make_unique<io::TrajectoryWriter>((sample_dir / "trajectory.xyz").string()));
+      sample.trajectory =
+          sample.resumed && fs::exists(trajectory)
+              ? std::make_unique<io::AppendOnlyFile>(trajectory, sample.checkpoint.trajectory)
+              : std::make_unique<io::AppendOnlyFile>(trajectory);
     }
   }
+
+  // A checkpoint of sample k: its outputs are synced first, so that the lengths it records are
+  // on disk; the file replaces the previous checkpoint atomically.
+  auto save = [&](int k, protocol::Simulation<D>& simulation, const protocol::RunState& state) {
+    SampleFiles<D>& sample = files[static_cast<std::size_t>(k)];
+    io::SampleCheckpoint& checkpoint = sample.checkpoint;
+    sample.timeseries->flush();
+    checkpoint.run = state;
+    checkpoint.rows = sample.rows;
+    checkpoint.timeseries = sample.timeseries->mark();
+    if (sample.trajectory) {
+      sample.trajectory->sync();
+      checkpoint.trajectory = sample.trajectory->mark();
+    }
+    checkpoint.seed = sample.seed;
+    checkpoint.box_length.assign(simulation.boundary.box().length.begin(),
+                                 simulation.boundary.box().length.end());
+    io::write_file_atomically(
+        sample.checkpoint_path(),
+        io::encode_checkpoint<D>(hash, checkpoint, simulation.particles, simulation.list));
+    sample.checkpoint_step = state.step;
+  };
+  protocol::EnsembleCheckpointing<D> checkpointing;
+  checkpointing.stop = &stop_signal();
+  checkpointing.resume = [&](int k) {
+    return std::move(files[static_cast<std::size_t>(k)].resumed);
+  };
+  checkpointing.hooks = [&](int k, bool resumed) {
+    protocol::Checkpointing<D> hooks;
+    hooks.stop = &stop_signal();
+    hooks.save = [&save, k](protocol::Simulation<D>& simulation, const protocol::RunState& state) {
+      save(k, simulation, state);
+    };
+    if (resumed) {
+      hooks.restore = [&files, k](protocol::Simulation<D>& simulation, protocol::RunState& state) {
+        SampleFiles<D>& sample = files[static_cast<std::size_t>(k)];
+        io::restore_checkpoint<D>(*sample.image, simulation, sample.checkpoint);
+        state = sample.checkpoint.run;
+        sample.image.reset();
+      };
+    }
+    return hooks;
+  };
   protocol::SampleFrameSink frames;
-  if (!trajectories.empty()) {
+  if (run.trajectory_every > 0) {
     frames = [&](int k, const protocol::Frame& frame) {
-      trajectories[static_cast<std::size_t>(k)]->write(frame);
+      io::AppendOnlyFile& trajectory = *files[static_cast<std::size_t>(k)].trajectory;
+      trajectory.append(io::format_frame(frame));
+      trajectory.flush();
     };
   }
   ProgressLine progress_line(chatty);
@@ -178,10 +360,15 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
   const std::vector<protocol::SampleResult> results = protocol::run_ensemble<D>(
       spec, run, samples,
       [&](int k, const protocol::OutputRow& row) {
-        writers[static_cast<std::size_t>(k)]->write(row);
+        SampleFiles<D>& sample = files[static_cast<std::size_t>(k)];
+        sample.timeseries->write(row);
+        ++sample.rows;
       },
       [&](int k, const protocol::SampleResult& prepared) {
-        if (k == 0) {
+        SampleFiles<D>& sample = files[static_cast<std::size_t>(k)];
+        sample.checkpoint.relaxation = prepared.relaxation;
+        sample.checkpoint.preparation_s = prepared.preparation_s;
+        if (k == 0 && !sample.image) {
           say(fmt::format("granrheo: FIRE {} after {} iterations, residual force {:.2e}, {:.1f} s",
                           prepared.relaxation.converged ? "converged" : "stopped",
                           prepared.relaxation.iterations, prepared.relaxation.max_force,
@@ -191,11 +378,46 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
       [&](const protocol::Progress& progress) {
         progress_line.update(progress, config.shear.cycles);
       },
-      frames);
+      frames, checkpointing);
   progress_line.finish();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  for (auto& writer : writers) writer->flush();
+  for (SampleFiles<D>& sample : files) {
+    sample.timeseries->flush();
+    if (sample.trajectory) sample.trajectory->sync();
+  }
+
+  int failed = 0;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const protocol::SampleResult& result = results[k];
+    if (result.error.empty()) continue;
+    ++failed;
+    const Step valid = files[k].checkpoint_step;
+    fmt::print(stderr, "granrheo: error: sample with seed {}: {}{}\n", result.seed, result.error,
+               valid >= 0 ? fmt::format("; the checkpoint at step {} in {} is valid: once the "
+                                        "cause is fixed, continue with granrheo run --resume {}",
+                                        valid, files[k].dir.string(), dir.string())
+                          : std::string());
+  }
+  const bool interrupted = std::any_of(results.begin(), results.end(), [](const auto& result) {
+    return result.error.empty() && result.stats.interrupted;
+  });
+  if (interrupted) {
+    const int signal = stop_signal().load();
+    std::string where;
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      if (!where.empty()) where += ", ";
+      where += files[k].checkpoint_step >= 0 ? fmt::format("{}", files[k].checkpoint_step)
+                                             : std::string("not started");
+    }
+    fmt::print(stderr,
+               "granrheo: stopped by {} at step {} of {}; checkpoint written to {}; continue "
+               "with: granrheo run --resume {}\n",
+               signal_name(signal), where, steps,
+               samples == 1 ? files.front().checkpoint_path() : (dir / "sample-*").string(),
+               dir.string());
+    return failed > 0 ? 1 : stop_exit_code(signal);
+  }
 
   nlohmann::json summary;
   summary["granrheo_version"] = kVersion;
@@ -206,14 +428,10 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
   summary["threads"] = omp_get_max_threads();
   summary["samples"] = samples;
   summary["wall_time_total_s"] = wall_s;
-  int failed = 0;
+  summary["resumed_from_step"] = results.front().stats.first_step;
   double shear_time_s = 0.0;
   std::vector<nlohmann::json> per_sample;
   for (const protocol::SampleResult& result : results) {
-    if (!result.error.empty()) {
-      ++failed;
-      fmt::print(stderr, "granrheo: error: sample with seed {}: {}\n", result.seed, result.error);
-    }
     shear_time_s = std::max(shear_time_s, result.stats.wall_time_s);
     per_sample.push_back({{"seed", result.seed},
                           {"status", result.error.empty() ? "completed" : "failed"},
@@ -282,30 +500,30 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
 }  // namespace
 
 int run_command(const RunOptions& options) {
+  namespace fs = std::filesystem;
   io::Config config;
   try {
     config = resolve_config(options);
     check_system_size(config);
+    if (options.threads > 0) omp_set_num_threads(options.threads);
+    if (config.output.every == 0) {
+      config.output.every = protocol::auto_output_every(shear_run(config));
+    }
+    const std::string dir = config.output.dir;
+    if (!options.resume_dir) claim_output_directory(dir, options.overwrite);
+    if (!create_output_directory(dir)) return 2;
+    check_output_space(dir, estimated_output_bytes(config, shear_run(config)));
+    if (!options.resume_dir) {
+      io::write_file_atomically((fs::path(dir) / "config.toml").string(), io::to_toml(config));
+    }
   } catch (const io::ConfigError& error) {
     fmt::print(stderr, "granrheo: error: {}\n", error.what());
     return 2;
+  } catch (const io::OutputError& error) {
+    fmt::print(stderr, "granrheo: error: output.dir: {}\n", error.what());
+    return 2;
   }
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  if (config.output.every == 0) {
-    config.output.every = protocol::auto_output_every(shear_run(config));
-  }
-  namespace fs = std::filesystem;
-  const fs::path dir = config.output.dir;
-  if (!create_output_directory(dir.string())) return 2;
-  {
-    std::ofstream resolved(dir / "config.toml");
-    resolved << io::to_toml(config);
-    if (!resolved) {
-      fmt::print(stderr, "granrheo: error: output.dir: cannot write '{}'\n",
-                 (dir / "config.toml").string());
-      return 2;
-    }
-  }
+  install_stop_handlers();
   try {
     return config.system.dimension == 2 ? run_dimension<2>(config, options)
                                         : run_dimension<3>(config, options);

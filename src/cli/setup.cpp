@@ -2,9 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <system_error>
+
+#include "io/durable_file.hpp"
 
 namespace granrheo::cli {
 
@@ -20,6 +24,8 @@ protocol::ShearRun shear_run(const io::Config& config) {
   run.velocity_corrections = static_cast<int>(config.integrator.velocity_corrections);
   run.output_every = config.output.every;
   run.trajectory_every = config.output.trajectory_every;
+  run.checkpoint_every = config.output.checkpoint_every;
+  run.checkpoint_interval_s = config.output.checkpoint_interval_s;
   return run;
 }
 
@@ -33,6 +39,87 @@ bool create_output_directory(const std::string& dir) {
     return false;
   }
   return true;
+}
+
+namespace {
+
+void remove_run_files(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  for (const char* name : kRunFiles) {
+    fs::remove(dir / name, error);
+    if (error) {
+      throw io::ConfigError(fmt::format("output.dir: cannot remove '{}' for --overwrite: {}",
+                                        (dir / name).string(), error.message()));
+    }
+  }
+}
+
+}  // namespace
+
+void claim_output_directory(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  const fs::path root(dir);
+  std::error_code error;
+  if (!fs::is_directory(root, error)) return;
+  if (overwrite) {
+    remove_run_files(root);
+    for (const fs::directory_entry& entry : fs::directory_iterator(root, error)) {
+      const std::string name = entry.path().filename().string();
+      if (!entry.is_directory() || !name.starts_with("sample-")) continue;
+      remove_run_files(entry.path());
+      fs::remove(entry.path(), error);  // only if now empty; what else is there stays
+    }
+    return;
+  }
+  for (const char* name : {"config.toml", "summary.json", "timeseries.csv", "checkpoint.bin"}) {
+    if (fs::exists(root / name, error)) {
+      throw io::ConfigError(fmt::format(
+          "output.dir: '{}' already holds a run ({}): continue it with --resume {}, replace it "
+          "with --overwrite, or choose another --out",
+          dir, name, dir));
+    }
+  }
+}
+
+std::uint64_t estimated_output_bytes(const io::Config& config, const protocol::ShearRun& run) {
+  const auto steps = static_cast<double>(protocol::total_steps(run));
+  const auto samples = static_cast<double>(config.ensemble.samples);
+  const auto grains = static_cast<double>(config.system.n);
+  const int dimension = config.system.dimension;
+  constexpr double kRowBytes = 400.0;  // 16 fields of up to 24 characters
+  const double rows = steps / static_cast<double>(std::max<Step>(1, run.output_every)) + 1.0;
+  double bytes = rows * kRowBytes * (samples > 1 ? samples + 1.0 : 1.0);
+  if (run.trajectory_every > 0) {
+    const double frames = steps / static_cast<double>(run.trajectory_every) + 1.0;
+    bytes += frames * (grains * 70.0 + 200.0) * samples;  // "G x y z radius id" per grain
+  }
+  // Positions, velocities, accelerations, displacements, radius, id, and about 60 list entries
+  // of 5 bytes per grain.
+  const double checkpoint = grains * (8.0 * (4 * dimension + 1) + 4.0 + 300.0) + 4096.0;
+  bytes += 2.0 * checkpoint * samples;
+  constexpr double kMax = 1.8e19;
+  return static_cast<std::uint64_t>(std::min(bytes, kMax));
+}
+
+void check_output_space(const std::string& dir, std::uint64_t needed_bytes) {
+  constexpr std::uint64_t kMarginBytes = 16u << 20;
+  try {
+    io::check_writable(dir);
+    const std::uint64_t free = io::free_bytes(dir);
+    const std::uint64_t needed =
+        needed_bytes > std::numeric_limits<std::uint64_t>::max() - kMarginBytes
+            ? std::numeric_limits<std::uint64_t>::max()
+            : needed_bytes + kMarginBytes;
+    if (free < needed) {
+      throw io::ConfigError(fmt::format(
+          "output.dir: '{}' has {:.1f} MiB free, the run needs about {:.1f} MiB (timeseries, "
+          "trajectory, checkpoints, 16 MiB margin); free space or choose another --out",
+          dir, static_cast<double>(free) / 1048576.0, static_cast<double>(needed) / 1048576.0));
+    }
+  } catch (const io::OutputError& error) {
+    throw io::ConfigError(fmt::format("output.dir: {}", error.what()));
+  }
 }
 
 }  // namespace granrheo::cli

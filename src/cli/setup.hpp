@@ -1,6 +1,7 @@
 // What the subcommands share: the protocol described by a config, and the output directory.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "io/config.hpp"
@@ -14,5 +15,23 @@ protocol::ShearRun shear_run(const io::Config& config);
 // Creates `dir` (and its parents); on failure prints the one-line error naming output.dir and
 // returns false.
 bool create_output_directory(const std::string& dir);
+
+// Files `granrheo run` writes into a run directory (and into each sample-K/ of an ensemble).
+inline constexpr const char* kRunFiles[] = {"config.toml",    "summary.json",      "timeseries.csv",
+                                            "analysis.csv",   "lissajous.csv",     "trajectory.xyz",
+                                            "checkpoint.bin", "checkpoint.bin.tmp"};
+
+// A new run may not mix its files with another run's: throws io::ConfigError naming output.dir
+// if `dir` holds a config.toml, summary.json, timeseries.csv or checkpoint.bin, unless
+// `overwrite`, which removes the files of kRunFiles there and in its sample-K/ folders first.
+void claim_output_directory(const std::string& dir, bool overwrite);
+
+// An upper estimate of what a run writes: timeseries rows (per sample, and the ensemble mean),
+// trajectory frames, two checkpoints per sample (the current one and its replacement).
+std::uint64_t estimated_output_bytes(const io::Config& config, const protocol::ShearRun& run);
+
+// Throws io::ConfigError naming output.dir unless `dir` can be written and its file system has
+// room for `needed_bytes` plus a margin.
+void check_output_space(const std::string& dir, std::uint64_t needed_bytes);
 
 }  // namespace granrheo::cli

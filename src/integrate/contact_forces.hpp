@@ -82,7 +82,8 @@ class ContactSet {
     const std::uint32_t* __restrict row = list.offsets().data();
     const std::uint32_t* __restrict neighbor = list.neighbors().data();
     const std::uint8_t* __restrict image = list.images().data();
-    const auto& shifts = list.image_shifts();
+    ConstArrays<D> shift;
+    for (int d = 0; d < D; ++d) shift[d] = list.image_shifts()[d].data();
     const double* __restrict radius = particles.radius.data();
     const double inverse_mass = 1.0 / particles.mass;
     ConstArrays<D> position;
@@ -122,21 +123,27 @@ class ContactSet {
               const std::uint32_t block_size = std::min<std::uint32_t>(kBlock, row[i + 1] - block);
               std::array<std::array<double, kBlock>, D> r;
               std::array<double, kBlock> distance_squared;
-              std::array<std::uint32_t, kBlock> contact_at;
-              std::uint32_t contacts = 0;
-              for (std::uint32_t m = 0; m < block_size; ++m) {
-                const std::uint32_t j = neighbor[block + m];
-                const std::uint8_t code = image[block + m];
+              std::array<std::uint8_t, kBlock> touching;
+              const std::uint32_t* __restrict block_neighbor = neighbor + block;
+              const std::uint8_t* __restrict block_image = image + block;
+              for (std::size_t m = 0; m < block_size; ++m) {
+                const std::uint32_t j = block_neighbor[m];
+                const std::uint8_t code = block_image[m];
                 double squared = 0.0;
                 for (int d = 0; d < D; ++d) {
-                  r[d][m] = own_position[d] - position[d][j] - shifts[d][code];
+                  r[d][m] = own_position[d] - position[d][j] - shift[d][code];
                   squared += r[d][m] * r[d][m];
                 }
                 distance_squared[m] = squared;
                 const double contact_distance = own_radius + radius[j];
+                touching[m] =
+                    static_cast<std::uint8_t>(squared < contact_distance * contact_distance);
+              }
+              std::array<std::uint32_t, kBlock> contact_at;
+              std::uint32_t contacts = 0;
+              for (std::uint32_t m = 0; m < block_size; ++m) {
                 contact_at[contacts] = m;
-                contacts +=
-                    static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
+                contacts += touching[m];
               }
               for (std::uint32_t c = 0; c < contacts; ++c) {
                 const std::uint32_t m = contact_at[c];

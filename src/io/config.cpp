@@ -17,11 +17,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string_view>
 #include <system_error>
 #include <utility>
+
+#include "core/particles.hpp"
 
 namespace granrheo::io {
 namespace {
@@ -336,6 +339,8 @@ constexpr std::array kKeys{
     key<&Config::output, &OutputConfig::dir>("output.dir"),
     key<&Config::output, &OutputConfig::every>("output.every"),
     key<&Config::output, &OutputConfig::trajectory_every>("output.trajectory_every"),
+    key<&Config::output, &OutputConfig::checkpoint_every>("output.checkpoint_every"),
+    key<&Config::output, &OutputConfig::checkpoint_interval_s>("output.checkpoint_interval_s"),
     key<&Config::ensemble, &EnsembleConfig::samples>("ensemble.samples"),
     key<&Config::analysis, &AnalysisConfig::phase_bins>("analysis.phase_bins"),
 };
@@ -422,7 +427,71 @@ void read_document(std::string_view source, const toml::table& document, Config&
   }
 }
 
+// toml++ 3.3 (Debian 12) recurses once per part of a dotted key or table header, with no limit
+// (nested arrays and inline tables stop at TOML_MAX_NESTED_VALUES = 256): a key of some 30000
+// parts, 60 KB of text, overflows the stack. The same limit of 256 parts in a row is enforced
+// here before the text reaches the parser; the key table nests two deep. The scan skips
+// strings and comments and counts any dot-joined run of bare words or strings, so a float
+// (`0.7`) or a time (`07:32:00.5`) is two parts.
+constexpr std::size_t kMaxDottedParts = 256;
+
+// Returns the 1-based line of the first run of more than kMaxDottedParts parts, or 0.
+std::size_t line_of_deep_dotted_run(std::string_view text) {
+  const auto is_bare = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  };
+  enum class Last { other, part, dot };
+  Last last = Last::other;
+  std::size_t parts = 0;
+  std::size_t line = 1;
+  std::size_t i = 0;
+  const auto count_part = [&] {
+    parts = last == Last::dot ? parts + 1 : 1;
+    last = Last::part;
+    return parts > kMaxDottedParts;
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      last = Last::other;
+      ++i;
+    } else if (c == '#') {
+      i = std::min(text.find('\n', i), text.size());
+    } else if (c == '"' || c == '\'') {
+      const std::string_view quote_mark =
+          text.substr(i, 3) == std::string(3, c) ? text.substr(i, 3) : text.substr(i, 1);
+      std::size_t j = i + quote_mark.size();
+      while (j < text.size() && text.substr(j, quote_mark.size()) != quote_mark) {
+        if (text[j] == '\n') ++line;
+        j += (c == '"' && text[j] == '\\') ? 2 : 1;  // a basic string's escape
+      }
+      i = std::min(j + quote_mark.size(), text.size());
+      if (count_part()) return line;
+    } else if (is_bare(c)) {
+      while (i < text.size() && is_bare(text[i])) ++i;
+      if (count_part()) return line;
+    } else if (c == '.') {
+      last = last == Last::part ? Last::dot : Last::other;
+      ++i;
+    } else {
+      if (c != ' ' && c != '\t') last = Last::other;
+      ++i;
+    }
+  }
+  return 0;
+}
+
+void check_dotted_depth(std::string_view text, std::string_view source) {
+  if (const std::size_t line = line_of_deep_dotted_run(text)) {
+    fail(fmt::format("{}:{}: a dotted key or table header of more than {} parts", source, line,
+                     kMaxDottedParts));
+  }
+}
+
 toml::table parse_toml(std::string_view text, std::string_view source) {
+  check_dotted_depth(text, source);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& error) {
@@ -548,6 +617,7 @@ void apply_override(Config& config, const std::string& assignment) {
   const auto document_for = [&](std::string_view v) {
     return fmt::format("[{}]\n{} = {}\n", section, leaf, v);
   };
+  check_dotted_depth(value, source);
   toml::table document;
   try {
     document = toml::parse(document_for(value), source);
@@ -576,7 +646,11 @@ void validate(const Config& config) {
   if (system.dimension != 2 && system.dimension != 3) {
     fail_range("system.dimension", "2 or 3", fmt::format("{}", system.dimension));
   }
-  if (system.n < 2) fail_range("system.n", "n >= 2", fmt::format("{}", system.n));
+  // Grain indices are 32-bit (Particles::id, the neighbor lists).
+  constexpr auto max_n = static_cast<std::int64_t>(std::numeric_limits<std::uint32_t>::max());
+  if (system.n < 2 || system.n > max_n) {
+    fail_range("system.n", fmt::format("2 <= n <= {}", max_n), fmt::format("{}", system.n));
+  }
   if (!(system.phi > 0.0 && system.phi < 1.0)) {
     fail_range("system.phi", "0 < phi < 1", format_double(system.phi));
   }
@@ -597,15 +671,24 @@ void validate(const Config& config) {
   check_positive("contact.k", config.contact.k);
   check_non_negative("contact.eta", config.contact.eta);
 
-  // The stiffest contact is two unit-mass grains (reduced mass 1/2), omega_c = sqrt(2k);
-  // leapfrog on that oscillator is stable only for dt < 2 / omega_c.
+  // Leapfrog stability of one contact. Two grains of mass m joined by a linear spring k are an
+  // oscillator of reduced mass m m / (m + m) = m / 2, so omega0 = sqrt(2 k / m). Leapfrog turns
+  // x'' = -omega0^2 x into x_{n+1} - (2 - (omega0 dt)^2) x_n + x_{n-1} = 0, whose roots stay on
+  // the unit circle only for omega0 dt < 2 (Hairer, Lubich & Wanner, "Geometric numerical
+  // integration illustrated by the Stormer-Verlet method", Acta Numerica 12 (2003) 399):
+  // dt < 2 / omega0 = sqrt(2 m / k). Every grain has the one mass Particles::mass (m = 1 whatever
+  // its diameter, the paper's identical masses), so the smallest pair has the same limit as any
+  // other. The bound is necessary, not sufficient: a grain pressed by Z neighbours rings at up to
+  // about sqrt(2 Z k / m), and a run that blows up there stops with its own message; only a dt
+  // that cannot be stable even for a single contact is refused here.
   const double dt = config.integrator.dt;
-  const double dt_max = 2.0 / std::sqrt(2.0 * config.contact.k);
+  const double mass = Particles<3>().mass;
+  const double dt_max = std::sqrt(2.0 * mass / config.contact.k);
   if (!(dt > 0.0 && dt < dt_max)) {
     fail_range("integrator.dt",
-               fmt::format("0 < dt < 2/sqrt(2k) = {:.6g} (leapfrog stability limit for the "
-                           "stiffest contact, k = {})",
-                           dt_max, format_double(config.contact.k)),
+               fmt::format("0 < dt < sqrt(2m/k) = {:.6g} (leapfrog stability limit of one "
+                           "contact, m = {}, k = {})",
+                           dt_max, format_double(mass), format_double(config.contact.k)),
                format_double(dt));
   }
 
@@ -633,8 +716,28 @@ void validate(const Config& config) {
         fmt::format("0 <= transient_cycles < shear.cycles = {}", format_double(shear.cycles)),
         format_double(shear.transient_cycles));
   }
+  // The run takes ceil(cycles * 2 pi / (omega dt)) steps (protocol::total_steps), counted in a
+  // 64-bit Step and turned into time as step * dt. Beyond 2^53 steps neither is exact, and
+  // further on the count would overflow its integer; no such run could finish anyway. The same
+  // bound holds for one cycle, which output.every = 0 divides into about 1000 rows
+  // (protocol::auto_output_every rounds the steps per row to an integer).
+  const double steps_per_cycle = 2.0 * std::numbers::pi / shear.omega / dt;
+  if (!(steps_per_cycle <= 0x1p53)) {
+    fail_range("shear.omega", "2 pi / (omega dt) <= 2^53 steps per cycle",
+               fmt::format("{:.3g} steps per cycle (dt = {})", steps_per_cycle, format_double(dt)));
+  }
+  const double steps = shear.cycles * steps_per_cycle;
+  if (!(steps <= 0x1p53)) {
+    fail_range("shear.cycles", "cycles * 2 pi / (omega dt) <= 2^53 steps",
+               fmt::format("{:.3g} steps (omega = {}, dt = {})", steps, format_double(shear.omega),
+                           format_double(dt)));
+  }
 
   if (config.output.dir.empty()) fail_range("output.dir", "a non-empty path", "\"\"");
+  // A NUL ends the path for the operating system, which would write somewhere else than asked.
+  if (config.output.dir.find('\0') != std::string::npos) {
+    fail_range("output.dir", "a path without NUL characters", quote(config.output.dir));
+  }
   if (config.output.every < 0) {
     fail_range("output.every", "every >= 0 (0: about 1000 rows per cycle)",
                fmt::format("{}", config.output.every));

@@ -4,6 +4,11 @@
 // `--set section.key=value` overrides) and rejects unknown keys, wrong types and out-of-range
 // values with a `ConfigError` whose message is one line naming the key. `to_toml` writes the
 // fully resolved config so that running it again reproduces the run bit for bit.
+//
+// The contract, fuzzed by fuzz/fuzz_config.cpp: for any input text and overrides these functions
+// either return a config that `validate` accepts and that `to_toml` writes back to the same
+// config, or throw a ConfigError with a one-line message; never another exception, short of
+// running out of memory.
 #pragma once
 
 #include <cstdint>
@@ -68,6 +73,12 @@ struct OutputConfig {
   // A frame of trajectory.xyz (extended XYZ, io/trajectory.hpp) every `trajectory_every` steps,
   // from step 0; 0 writes no trajectory.
   std::int64_t trajectory_every = 0;
+  // A checkpoint (DIR/checkpoint.bin) every `checkpoint_every` steps (0: none by step count)
+  // and whenever `checkpoint_interval_s` seconds of wall-clock time have passed since the last
+  // one (0: none by time); a run also checkpoints at its end and when stopped by SIGINT or
+  // SIGTERM. Neither decides the physics or the outputs: a run may be resumed with other values.
+  std::int64_t checkpoint_every = 0;
+  double checkpoint_interval_s = 600.0;
 };
 
 struct EnsembleConfig {
@@ -97,7 +108,8 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Parses TOML text over the defaults. `source_name` names the file in messages.
+// Parses TOML text over the defaults and validates the result. `source_name` names the file in
+// messages.
 Config parse_config(const std::string& toml_text, const std::string& source_name);
 
 // Reads and parses a file; a missing file or a directory is a ConfigError naming the path.

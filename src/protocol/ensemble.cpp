@@ -12,21 +12,37 @@ template <int D>
 std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& run, int samples,
                                        const SampleRowSink& rows,
                                        const SamplePreparedSink& prepared,
-                                       const ProgressSink& progress,
-                                       const SampleFrameSink& frames) {
+                                       const ProgressSink& progress, const SampleFrameSink& frames,
+                                       const EnsembleCheckpointing<D>& checkpointing) {
   std::vector<SampleResult> results(static_cast<std::size_t>(samples));
   auto run_sample = [&](int k) {
     SampleResult& result = results[static_cast<std::size_t>(k)];
     PackingSpec sample_spec = spec;
     sample_spec.seed = spec.seed + static_cast<std::uint64_t>(k);
     result.seed = sample_spec.seed;
+    if (checkpointing.stop != nullptr && checkpointing.stop->load() != 0) {
+      result.started = false;
+      result.stats.interrupted = true;
+      return;
+    }
     try {
-      const auto start = std::chrono::steady_clock::now();
-      Packing<D> packing = prepare_packing<D>(sample_spec);
-      result.preparation_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::optional<ResumedSample<D>> resumed;
+      if (checkpointing.resume) resumed = checkpointing.resume(k);
+      Packing<D> packing;
+      if (resumed) {
+        packing = std::move(resumed->packing);
+        result.preparation_s = resumed->preparation_s;
+        result.rows = std::move(resumed->rows);
+      } else {
+        const auto start = std::chrono::steady_clock::now();
+        packing = prepare_packing<D>(sample_spec);
+        result.preparation_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      }
       result.relaxation = packing.relaxation;
       if (prepared) prepared(k, result);
+      const Checkpointing<D> hooks =
+          checkpointing.hooks ? checkpointing.hooks(k, resumed.has_value()) : Checkpointing<D>{};
       result.stats = run_oscillatory<D>(
           std::move(packing), run,
           [&](const OutputRow& row) {
@@ -34,7 +50,8 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
             if (rows) rows(k, row);
           },
           k == 0 ? progress : ProgressSink{},
-          frames ? FrameSink([&frames, k](const Frame& frame) { frames(k, frame); }) : FrameSink{});
+          frames ? FrameSink([&frames, k](const Frame& frame) { frames(k, frame); }) : FrameSink{},
+          hooks);
     } catch (const std::exception& error) {
       result.error = error.what();
     }
@@ -55,7 +72,7 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
 std::vector<OutputRow> ensemble_mean(const std::vector<SampleResult>& samples) {
   std::vector<const SampleResult*> completed;
   for (const SampleResult& sample : samples) {
-    if (sample.error.empty()) completed.push_back(&sample);
+    if (sample.error.empty() && !sample.stats.interrupted) completed.push_back(&sample);
   }
   if (completed.empty()) return {};
   std::vector<OutputRow> mean = completed.front()->rows;
@@ -95,9 +112,11 @@ std::vector<OutputRow> ensemble_mean(const std::vector<SampleResult>& samples) {
 
 template std::vector<SampleResult> run_ensemble<2>(const PackingSpec&, const ShearRun&, int,
                                                    const SampleRowSink&, const SamplePreparedSink&,
-                                                   const ProgressSink&, const SampleFrameSink&);
+                                                   const ProgressSink&, const SampleFrameSink&,
+                                                   const EnsembleCheckpointing<2>&);
 template std::vector<SampleResult> run_ensemble<3>(const PackingSpec&, const ShearRun&, int,
                                                    const SampleRowSink&, const SamplePreparedSink&,
-                                                   const ProgressSink&, const SampleFrameSink&);
+                                                   const ProgressSink&, const SampleFrameSink&,
+                                                   const EnsembleCheckpointing<3>&);
 
 }  // namespace granrheo::protocol

@@ -63,9 +63,19 @@ Step auto_output_every(const ShearRun& run, double rows_per_cycle) {
   return std::max<Step>(1, static_cast<Step>(std::llround(steps_per_cycle / rows_per_cycle)));
 }
 
+namespace {
+
+// Steps between two looks at the wall clock for run.checkpoint_interval_s.
+constexpr Step kClockPollSteps = 64;
+
+const std::atomic<int> kNeverStop{0};
+
+}  // namespace
+
 template <int D>
 RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink& sink,
-                         const ProgressSink& progress, const FrameSink& frames) {
+                         const ProgressSink& progress, const FrameSink& frames,
+                         const Checkpointing<D>& checkpointing) {
   const OscillatoryStrain strain = run.strain;
   LeesEdwards<D> boundary(
       packing.box, [strain](double t) { return strain.strain(t); },
@@ -73,22 +83,51 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
   Simulation<D> simulation(std::move(packing.particles), std::move(boundary),
                            contact::spring_dashpot(run.k, run.eta), run.dt, run.skin,
                            run.velocity_corrections);
+  RunState state;
+  if (checkpointing.restore) checkpointing.restore(simulation, state);
   const Step steps = total_steps(run);
+  const Step first_step = state.step;
   const double period = strain.period();
   const double last_cycle_start = (run.cycles - 1.0) * period;
   RunStats stats;
   stats.steps = steps;
-  stats.shear_stress_max_last_cycle = -std::numeric_limits<double>::infinity();
-  stats.shear_stress_min_last_cycle = std::numeric_limits<double>::infinity();
+  stats.first_step = first_step;
+  const double earlier_wall_time_s = state.wall_time_s;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  double last_checkpoint_s = 0.0;
+  auto save = [&](Step step) {
+    state.step = step;
+    state.wall_time_s = earlier_wall_time_s + elapsed();
+    if (checkpointing.save) checkpointing.save(simulation, state);
+    last_checkpoint_s = elapsed();
+  };
+  const std::atomic<int>& stop = checkpointing.stop ? *checkpointing.stop : kNeverStop;
+  // The step at which the clock, the step count and stop_at are next looked at: one compare
+  // per step in the loop.
+  auto next_check_after = [&](Step step) {
+    Step next = step + kClockPollSteps;
+    if (run.checkpoint_every > 0) {
+      next = std::min(next, (step / run.checkpoint_every + 1) * run.checkpoint_every);
+    }
+    if (checkpointing.stop_at > step) next = std::min(next, checkpointing.stop_at);
+    return next;
+  };
+  Step next_check = next_check_after(first_step);
   const Step progress_every = std::max<Step>(1, steps / 200);
   std::optional<FrameBuilder<D>> frame_builder;
   if (frames && run.trajectory_every > 0) frame_builder.emplace(simulation.boundary);
   ContactScratch contact_scratch;
-  for (Step n = 0; n < steps; ++n) {
+  Step n = first_step;
+  const bool stop_before_start = first_step < steps && (stop.load(std::memory_order_relaxed) != 0 ||
+                                                        checkpointing.stop_at == first_step);
+  if (stop_before_start) {
+    save(first_step);
+    stats.interrupted = true;
+  }
+  for (; n < steps && !stats.interrupted; ++n) {
     if (frame_builder && n % run.trajectory_every == 0) {
       frame_builder->emit(simulation.particles, n, time_at(n, run.dt), frames);
     }
@@ -118,26 +157,46 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
             n, row.t, row.stress.max_overlap_ratio));
       }
       if (row.t >= last_cycle_start) {
-        stats.shear_stress_max_last_cycle =
-            std::max(stats.shear_stress_max_last_cycle, row.stress.shear_stress);
-        stats.shear_stress_min_last_cycle =
-            std::min(stats.shear_stress_min_last_cycle, row.stress.shear_stress);
+        state.shear_stress_max_last_cycle =
+            std::max(state.shear_stress_max_last_cycle, row.stress.shear_stress);
+        state.shear_stress_min_last_cycle =
+            std::min(state.shear_stress_min_last_cycle, row.stress.shear_stress);
       }
       sink(row);
     }
     if (progress && n % progress_every == 0) {
-      progress({n, steps, time_at(n, run.dt) / period, elapsed()});
+      progress({n, first_step, steps, time_at(n, run.dt) / period, elapsed()});
+    }
+    const Step done = n + 1;
+    if (done == next_check || stop.load(std::memory_order_relaxed) != 0) {
+      next_check = next_check_after(done);
+      if (done == steps) continue;  // the end checkpoint follows the loop
+      const bool stop_now =
+          stop.load(std::memory_order_relaxed) != 0 || done == checkpointing.stop_at;
+      const bool due = stop_now || (run.checkpoint_every > 0 && done % run.checkpoint_every == 0) ||
+                       (run.checkpoint_interval_s > 0.0 &&
+                        elapsed() - last_checkpoint_s >= run.checkpoint_interval_s);
+      if (due) save(done);
+      if (stop_now) stats.interrupted = true;
     }
   }
-  stats.wall_time_s = elapsed();
+  if (!stats.interrupted && (n != first_step || first_step == 0)) save(steps);
+  stats.last_step = stats.interrupted ? state.step : steps;
+  stats.wall_time_s = earlier_wall_time_s + elapsed();
   stats.neighbor_builds = simulation.list.builds();
-  if (progress) progress({steps, steps, time_at(steps, run.dt) / period, stats.wall_time_s});
+  stats.shear_stress_max_last_cycle = state.shear_stress_max_last_cycle;
+  stats.shear_stress_min_last_cycle = state.shear_stress_min_last_cycle;
+  if (progress && !stats.interrupted) {
+    progress({steps, first_step, steps, time_at(steps, run.dt) / period, elapsed()});
+  }
   return stats;
 }
 
 template RunStats run_oscillatory<2>(Packing<2>, const ShearRun&, const RowSink&,
-                                     const ProgressSink&, const FrameSink&);
+                                     const ProgressSink&, const FrameSink&,
+                                     const Checkpointing<2>&);
 template RunStats run_oscillatory<3>(Packing<3>, const ShearRun&, const RowSink&,
-                                     const ProgressSink&, const FrameSink&);
+                                     const ProgressSink&, const FrameSink&,
+                                     const Checkpointing<3>&);
 
 }  // namespace granrheo::protocol

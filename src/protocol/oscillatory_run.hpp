@@ -4,8 +4,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 
 #include "core/time.hpp"
@@ -27,6 +29,11 @@ struct ShearRun {
   int velocity_corrections = 1;
   Step output_every = 10;
   Step trajectory_every = 0;  // a Frame every this many steps from step 0; 0: no frames
+  // Checkpoints (Checkpointing::save) every this many steps, 0: none by step count; and
+  // whenever this much wall-clock time has passed since the last one, 0: none by time. A run
+  // also checkpoints when it completes and when it is asked to stop.
+  Step checkpoint_every = 0;
+  double checkpoint_interval_s = 0.0;
 };
 
 struct OutputRow {
@@ -62,14 +69,18 @@ struct Frame {
 
 struct Progress {
   Step step = 0;
+  Step first_step = 0;  // where this session started (a resumed run starts past 0)
   Step total_steps = 0;
   double cycle = 0.0;  // cycles done, fractional
   double elapsed_s = 0.0;
 };
 
 struct RunStats {
-  Step steps = 0;
-  double wall_time_s = 0.0;  // time stepping only, preparation excluded
+  Step steps = 0;            // of the whole run
+  Step first_step = 0;       // the step this session started from (0, or a checkpoint's)
+  Step last_step = 0;        // the step reached: `steps`, or where the run was stopped
+  bool interrupted = false;  // stopped (Checkpointing::stop or stop_at) before the end
+  double wall_time_s = 0.0;  // time stepping only, preparation excluded, all sessions
   std::int64_t neighbor_builds = 0;
   double shear_stress_max_last_cycle = 0.0;
   double shear_stress_min_last_cycle = 0.0;
@@ -79,6 +90,35 @@ struct RunStats {
 class SimulationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// The run loop's own state beyond the engine's (Particles, VerletList): with them it is all a
+// checkpoint needs to continue the run bit for bit.
+struct RunState {
+  Step step = 0;  // the next step to take; the rows and frames of earlier steps are out
+  double shear_stress_max_last_cycle = -std::numeric_limits<double>::infinity();
+  double shear_stress_min_last_cycle = std::numeric_limits<double>::infinity();
+  double wall_time_s = 0.0;  // time stepping so far, over all sessions
+};
+
+template <int D>
+struct Simulation;
+
+// Checkpoint and restart hooks of a run. `save` gets the state before step `state.step`: the
+// rows and frames of all earlier steps have been handed to the sinks. It is called every
+// run.checkpoint_every steps, after run.checkpoint_interval_s of wall-clock time, when the run
+// completes and when it stops; an exception from it ends the run.
+template <int D>
+struct Checkpointing {
+  // Replaces the freshly assembled simulation's state and the run state by a checkpoint's.
+  std::function<void(Simulation<D>&, RunState&)> restore;
+  std::function<void(Simulation<D>& simulation, const RunState& state)> save;
+  // Set asynchronously (a signal handler): the run finishes the current step, saves and
+  // returns with RunStats::interrupted. Read once per step.
+  const std::atomic<int>* stop = nullptr;
+  // Stop the same way once this step is reached (-1: never); a step budget, and the tests'
+  // way of interrupting a run at a chosen step.
+  Step stop_at = -1;
 };
 
 // Number of steps for `cycles` periods (the last partial step is completed).
@@ -92,9 +132,12 @@ using ProgressSink = std::function<void(const Progress&)>;
 using FrameSink = std::function<void(const Frame&)>;
 
 // `frames` is called every run.trajectory_every steps, from step 0 (never when either is unset;
-// it then costs nothing).
+// it then costs nothing). With `checkpointing.restore`, the run continues from the restored
+// step; `packing` must then hold the checkpoint's grains and box (the simulation is assembled
+// from them before its state is replaced).
 template <int D>
 RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink& sink,
-                         const ProgressSink& progress, const FrameSink& frames = {});
+                         const ProgressSink& progress, const FrameSink& frames = {},
+                         const Checkpointing<D>& checkpointing = {});
 
 }  // namespace granrheo::protocol

@@ -7,3 +7,8 @@ granrheo_add_test(test_physics physics
 granrheo_add_test(test_jamming physics
   SOURCES jamming_test.cpp
   LIBS granrheo::protocol)
+
+# Checkpoint and restart: interrupted and resumed runs are bit-identical to uninterrupted ones.
+granrheo_add_test(test_restart physics
+  SOURCES restart_test.cpp
+  LIBS granrheo::io)

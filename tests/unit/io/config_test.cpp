@@ -186,11 +186,30 @@ const BadCase kBadCases[] = {
      "got date"},
     {"dir_type", "[output]\ndir = 5", "output.dir", "expected a string"},
     {"every_type", "[output]\nevery = 1.0", "output.every", "got float"},
+    {"n_float", "[system]\nn = 4000.0", "system.n", "got float"},
+    {"velocity_corrections_type", "[integrator]\nvelocity_corrections = 1.0",
+     "integrator.velocity_corrections", "got float"},
+    {"trajectory_every_type", "[output]\ntrajectory_every = \"5\"", "output.trajectory_every",
+     "got string"},
+    {"samples_type", "[ensemble]\nsamples = 2.0", "ensemble.samples", "got float"},
+    {"phase_bins_type", "[analysis]\nphase_bins = \"64\"", "analysis.phase_bins", "got string"},
+    {"section_array_of_tables", "[[system]]\nn = 5", "system", "expected a table, got array"},
+    {"key_array_of_tables", "[[shear.gamma0]]\na = 1", "shear.gamma0", "got array"},
+    {"species_empty_table", "[system]\nspecies = [{}]", "system.species[0]",
+     "missing key 'diameter'"},
     {"section_type", "system = 5", "system", "expected a table"},
     // Out of range.
     {"dimension_1", "[system]\ndimension = 1", "system.dimension", "2 or 3"},
     {"dimension_4", "[system]\ndimension = 4", "system.dimension", "2 or 3"},
-    {"n_1", "[system]\nn = 1", "system.n", "n >= 2"},
+    {"n_1", "[system]\nn = 1", "system.n", "2 <= n"},
+    {"n_negative", "[system]\nn = -4000", "system.n", "2 <= n"},
+    {"n_beyond_32_bit_ids", "[system]\nn = 4294967296", "system.n", "n <= 4294967295"},
+    {"phi_negative", "[system]\nphi = -0.5", "system.phi", "0 < phi < 1"},
+    {"phi_above_1", "[system]\nphi = 1.2", "system.phi", "0 < phi < 1"},
+    {"phi_inf", "[system]\nphi = inf", "system.phi", "got inf"},
+    {"diameters_nan", "[system]\ndiameters = [1.0, nan]", "system.diameters[1]", "finite"},
+    {"diameters_inf", "[system]\ndiameters = [inf]", "system.diameters[0]", "finite"},
+    {"diameters_negative_zero", "[system]\ndiameters = [-0.0]", "system.diameters[0]", "> 0"},
     {"phi_0", "[system]\nphi = 0", "system.phi", "0 < phi < 1"},
     {"phi_1", "[system]\nphi = 1.0", "system.phi", "0 < phi < 1"},
     {"phi_nan", "[system]\nphi = nan", "system.phi", "got nan"},
@@ -207,11 +226,18 @@ const BadCase kBadCases[] = {
     {"k_0", "[contact]\nk = 0", "contact.k", "> 0"},
     {"k_inf", "[contact]\nk = inf", "contact.k", "finite"},
     {"eta_negative", "[contact]\neta = -1", "contact.eta", ">= 0"},
+    {"eta_nan", "[contact]\neta = nan", "contact.eta", "finite"},
+    {"dt_negative", "[integrator]\ndt = -0.1", "integrator.dt", "0 < dt"},
+    {"dt_nan", "[integrator]\ndt = nan", "integrator.dt", "got nan"},
+    {"velocity_corrections_negative", "[integrator]\nvelocity_corrections = -1",
+     "integrator.velocity_corrections", "0 <= velocity_corrections <= 8"},
+    {"velocity_corrections_9", "[integrator]\nvelocity_corrections = 9",
+     "integrator.velocity_corrections", "<= 8"},
     {"dt_0", "[integrator]\ndt = 0", "integrator.dt", "0 < dt"},
     {"dt_unstable", "[integrator]\ndt = 1.5", "integrator.dt", "stability"},
-    {"dt_at_limit", "[integrator]\ndt = 1.414213562373095", "integrator.dt", "stability"},
+    {"dt_at_limit", "[integrator]\ndt = 1.4142135623730951", "integrator.dt", "stability"},
     {"dt_unstable_stiff", "[contact]\nk = 100\n[integrator]\ndt = 0.15", "integrator.dt",
-     "2/sqrt(2k) = 0.141421"},
+     "sqrt(2m/k) = 0.141421"},
     {"skin_0", "[neighbor]\nskin = 0", "neighbor.skin", "> 0"},
     {"force_tolerance_0", "[preparation]\nforce_tolerance = 0", "preparation.force_tolerance",
      "> 0"},
@@ -219,12 +245,34 @@ const BadCase kBadCases[] = {
     {"protocol_unknown", "[shear]\nprotocol = \"steady\"", "shear.protocol", "oscillatory"},
     {"gamma0_negative", "[shear]\ngamma0 = -1", "shear.gamma0", ">= 0"},
     {"omega_0", "[shear]\nomega = 0", "shear.omega", "> 0"},
+    {"omega_negative", "[shear]\nomega = -0.01", "shear.omega", "> 0"},
+    {"omega_inf", "[shear]\nomega = inf", "shear.omega", "finite"},
+    {"gamma0_inf", "[shear]\ngamma0 = inf", "shear.gamma0", "finite"},
+    {"protocol_empty", "[shear]\nprotocol = \"\"", "shear.protocol", "oscillatory"},
+    {"too_many_steps", "[shear]\ncycles = 1e15\ntransient_cycles = 0", "shear.cycles",
+     "2^53 steps"},
+    {"too_many_steps_per_cycle", "[shear]\nomega = 1e-20", "shear.omega", "2^53 steps per cycle"},
+    {"steps_per_cycle_infinite", "[shear]\nomega = 5e-324", "shear.omega",
+     "got inf steps per cycle"},
+    // Found by the fuzz target's contract check (fuzz/fuzz_config.cpp): a tiny fraction of a
+    // cycle of 3e301 steps passed as 3e11 steps in all, and auto_output_every's llround of
+    // 3e298 steps per row came out as 1 (a row every step) instead of an error.
+    {"fuzz_steps_per_cycle_beyond_llround",
+     "[shear]\nomega = 1e-300\ncycles = 1e-290\ntransient_cycles = 0", "shear.omega",
+     "2^53 steps per cycle"},
     {"cycles_0", "[shear]\ncycles = 0\ntransient_cycles = 0", "shear.cycles", "> 0"},
     {"transient_negative", "[shear]\ntransient_cycles = -1", "shear.transient_cycles", "0 <="},
     {"transient_equal", "[shear]\ncycles = 2\ntransient_cycles = 2", "shear.transient_cycles",
      "< shear.cycles = 2.0"},
     {"dir_empty", "[output]\ndir = \"\"", "output.dir", "non-empty"},
     {"every_negative", "[output]\nevery = -1", "output.every", ">= 0"},
+    {"dir_with_nul", "[output]\ndir = \"runs/a\\u0000b\"", "output.dir", "without NUL"},
+    {"trajectory_every_negative", "[output]\ntrajectory_every = -5", "output.trajectory_every",
+     ">= 0"},
+    {"samples_0", "[ensemble]\nsamples = 0", "ensemble.samples", "1 <= samples"},
+    {"samples_huge", "[ensemble]\nsamples = 4097", "ensemble.samples", "<= 4096"},
+    {"phase_bins_1", "[analysis]\nphase_bins = 1", "analysis.phase_bins", "2 <= phase_bins"},
+    {"phase_bins_huge", "[analysis]\nphase_bins = 100001", "analysis.phase_bins", "<= 100000"},
     // Unknown keys and sections.
     {"unknown_key", "[system]\nnn = 5", "system.nn", "did you mean 'system.n'?"},
     {"unknown_key_typo", "[shear]\ngama0 = 1", "shear.gama0", "did you mean 'shear.gamma0'?"},
@@ -234,12 +282,23 @@ const BadCase kBadCases[] = {
     {"unknown_subtable", "[system.extra]\na = 1", "system.extra", "unknown key"},
     {"unknown_section", "[sytem]\nn = 5", "sytem", "did you mean 'system'?"},
     {"unknown_section_no_suggestion", "[bogus]\nn = 5", "bogus", "unknown section"},
+    {"unknown_section_typo", "[integrater]\ndt = 0.1", "integrater", "did you mean 'integrator'?"},
+    {"unknown_section_case", "[Shear]\nomega = 0.1", "Shear", "did you mean 'shear'?"},
+    {"unknown_key_plural", "[analysis]\nphase_bin = 32", "analysis.phase_bin",
+     "did you mean 'analysis.phase_bins'?"},
+    {"unknown_key_singular", "[integrator]\nvelocity_correction = 1",
+     "integrator.velocity_correction", "did you mean 'integrator.velocity_corrections'?"},
     {"key_outside_section", "n = 5", "'n'", "did you mean 'system.n'?"},
     {"control_char_key", "[system]\n\"a\\nb\" = 1", "system.a\\nb", "unknown key"},
     // Malformed TOML: file, line and column.
     {"malformed_header", "[system\nn = 5", "config.toml:1:", ""},
     {"malformed_value", "[system]\nn = = 5", "config.toml:2:", ""},
     {"duplicate_key", "[system]\nn = 5\nn = 6", "config.toml:3:", ""},
+    {"duplicate_section", "[shear]\nomega = 0.1\n[shear]\ncycles = 3", "config.toml:3:", ""},
+    {"unterminated_string", "[output]\ndir = \"runs", "config.toml:2:", ""},
+    {"missing_value", "[system]\nn =", "config.toml:2:", ""},
+    {"invalid_utf8", "[output]\ndir = \"\xff\"", "config.toml:2:", ""},
+    {"bare_word_value", "[shear]\nprotocol = oscillatory", "config.toml:2:", ""},
 };
 
 INSTANTIATE_TEST_SUITE_P(Config, BadInput, testing::ValuesIn(kBadCases),
@@ -253,9 +312,29 @@ TEST(Config, ValidateRejectsSeedThatTomlCannotHold) {
   EXPECT_NE(error_of([&] { validate(c); }).find("system.seed"), std::string::npos);
 }
 
+// The limit is sqrt(2 m / k) with the grains' one mass m = 1 (io/config.cpp derives it).
 TEST(Config, DtJustBelowStabilityLimitIsAccepted) {
   Config c;
-  c.integrator.dt = std::nextafter(2.0 / std::sqrt(2.0), 0.0);
+  c.integrator.dt = std::nextafter(std::sqrt(2.0), 0.0);
+  EXPECT_NO_THROW(validate(c));
+  c.contact.k = 100.0;
+  c.integrator.dt = std::nextafter(std::sqrt(2.0 / 100.0), 0.0);
+  EXPECT_NO_THROW(validate(c));
+  c.integrator.dt = std::sqrt(2.0 / 100.0);
+  EXPECT_NE(error_of([&] { validate(c); }).find("integrator.dt"), std::string::npos);
+}
+
+// Only the absurd is refused: soft grains pressed far past close packing, a long run, the
+// largest system the 32-bit grain indices allow.
+TEST(Config, ExtremeButPossibleValuesAreAccepted) {
+  Config c;
+  c.system.phi = 0.99;
+  c.shear.omega = 1e-6;
+  c.shear.cycles = 1e6;  // 3.1e13 steps at dt = 0.2
+  c.shear.transient_cycles = 0.0;
+  c.contact.eta = 0.0;
+  c.shear.gamma0 = 0.0;
+  c.system.n = 4294967295;
   EXPECT_NO_THROW(validate(c));
 }
 
@@ -319,6 +398,107 @@ TEST(Config, BadOverrides) {
   }
 }
 
+// `--set` overrides go through the same checks as a file. Each case resolves a config the way
+// `granrheo run` does (cli/run_command.cpp): the file, then the overrides, then validate.
+struct BadOverrideCase {
+  const char* name;
+  const char* assignment;
+  const char* contains;
+};
+
+void PrintTo(const BadOverrideCase& c, std::ostream* os) { *os << c.name; }
+
+class BadOverride : public testing::TestWithParam<BadOverrideCase> {};
+
+TEST_P(BadOverride, ThrowsOneLine) {
+  const BadOverrideCase& c = GetParam();
+  const std::string message = error_of([&] {
+    Config config = parse_config("", "config.toml");
+    apply_override(config, c.assignment);
+    validate(config);
+  });
+  EXPECT_NE(message.find(c.contains), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+const BadOverrideCase kBadOverrides[] = {
+    {"no_equals", "shear.gamma0", "section.key=value"},
+    {"empty", "", "section.key=value"},
+    {"unknown_key", "shear.gama0=1", "unknown key 'shear.gama0', did you mean 'shear.gamma0'?"},
+    {"unknown_section", "sheer.omega=1", "no section 'sheer', did you mean 'shear'?"},
+    {"no_section", "omega=1", "did you mean 'shear.omega'?"},
+    {"wrong_section", "system.dt=0.1", "did you mean 'integrator.dt'?"},
+    {"empty_key", "=5", "unknown key ''"},
+    {"n_type", "system.n=abc", "system.n: expected an integer, got string"},
+    {"omega_type", "shear.omega=\"fast\"", "shear.omega: expected a number, got string"},
+    {"omega_empty", "shear.omega=", "shear.omega: expected a number, got string"},
+    {"diameters_type", "system.diameters=0.5", "system.diameters: expected an array of numbers"},
+    {"diameters_unclosed", "system.diameters=[1.0,", "system.diameters: invalid TOML value"},
+    {"phi_0", "system.phi=0", "system.phi: expected 0 < phi < 1, got 0.0"},
+    {"phi_1", "system.phi=1", "system.phi: expected 0 < phi < 1, got 1.0"},
+    {"n_1", "system.n=1", "system.n: expected 2 <= n"},
+    {"dt_0", "integrator.dt=0", "integrator.dt: expected 0 < dt"},
+    {"dt_unstable", "integrator.dt=1.5", "leapfrog stability limit"},
+    {"omega_0", "shear.omega=0", "shear.omega: expected a finite omega > 0"},
+    {"gamma0_negative", "shear.gamma0=-1e-3", "shear.gamma0: expected a finite gamma0 >= 0"},
+    {"eta_negative", "contact.eta=-0.1", "contact.eta: expected a finite eta >= 0"},
+    {"diameters_empty", "system.diameters=[]", "system.diameters: expected at least one"},
+    {"diameters_negative", "system.diameters=[0.5, -1]", "system.diameters[1]"},
+    {"dir_empty", "output.dir=", "output.dir: expected a non-empty path"},
+    {"smuggled_section", "system.n=1\n[contact]\nk = 2", "system.n"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Config, BadOverride, testing::ValuesIn(kBadOverrides),
+                         [](const testing::TestParamInfo<BadOverrideCase>& info) {
+                           return std::string(info.param.name);
+                         });
+
+// TOML text cannot hold a NUL byte (a C string in the table above could not either).
+TEST(Config, EmbeddedNulIsMalformed) {
+  const std::string text("[system]\nn = 5\0\n", 16);
+  const std::string message = error_of([&] { parse_config(text, "config.toml"); });
+  EXPECT_EQ(message.rfind("config.toml:2:", 0), 0u) << message;
+}
+
+// toml++ 3.3 recurses once per part of a dotted key or table header: 50000 parts crashed
+// granrheo with a stack overflow (found probing the fuzz target with inputs longer than its
+// -max_len). Long runs of parts are now refused before the parser sees them.
+std::string dotted_chain(std::size_t parts) {
+  std::string key = "a";
+  for (std::size_t i = 1; i < parts; ++i) key += ".a";
+  return key;
+}
+
+TEST(Config, DeepDottedKeysAreRefusedNotACrash) {
+  const std::string deep = dotted_chain(50000);
+  for (const std::string& text :
+       {deep + " = 1\n", "[system]\n[" + deep + "]\n",
+        "[shear]\nomega = 0.1 # " + deep + "\n" + deep + " = 1\n", "x = {" + deep + " = 1}\n"}) {
+    const std::string message = error_of([&] { parse_config(text, "config.toml"); });
+    EXPECT_NE(message.find("more than 256 parts"), std::string::npos) << message.substr(0, 200);
+  }
+  Config config;
+  const std::string message =
+      error_of([&] { apply_override(config, "system.species=[{" + deep + " = 1}]"); });
+  EXPECT_NE(message.find("more than 256 parts"), std::string::npos) << message.substr(0, 200);
+}
+
+TEST(Config, DottedDepthLimitNamesTheLine) {
+  EXPECT_EQ(error_of([&] { parse_config("[shear]\n\n" + dotted_chain(257) + " = 1", "c.toml"); }),
+            "c.toml:3: a dotted key or table header of more than 256 parts");
+  // 256 parts reach the key check; strings and comments are not keys.
+  EXPECT_NE(
+      error_of([&] { parse_config(dotted_chain(256) + " = 1", "c.toml"); }).find("unknown section 'a'"),
+      std::string::npos);
+  const std::string quoted = "\"" + dotted_chain(1000) + "\"";
+  EXPECT_EQ(
+      parse_config("[output]\ndir = " + quoted + " # " + dotted_chain(1000), "c.toml").output.dir,
+      dotted_chain(1000));
+  EXPECT_EQ(parse_config("[output]\ndir = \"\"\"x\\\"\n" + dotted_chain(1000) + "\"\"\"", "c.toml")
+                .output.dir,
+            "x\"\n" + dotted_chain(1000));
+}
+
 // --- Round trip ---------------------------------------------------------------------------------
 
 TEST(Config, RoundTripDefaults) {
@@ -341,7 +521,7 @@ TEST(Config, RoundTripAwkwardValues) {
   c.preparation.force_tolerance = 1e-300;
   c.preparation.max_iterations = 1;
   c.shear.gamma0 = 1e22;
-  c.shear.omega = 1e-17;
+  c.shear.omega = 1e17;
   c.shear.cycles = 1e16;
   c.shear.transient_cycles = 0.0;
   c.output.dir = "runs/\"quoted\" back\\slash\ttab\nnewline\x01 \xc3\xa9t\xc3\xa9";

@@ -1,0 +1,101 @@
+#include "cli/export_command.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include "io/config.hpp"
+#include "io/lammps_data.hpp"
+#include "protocol/preparation.hpp"
+
+namespace granrheo::cli {
+
+namespace {
+
+io::Config resolve_config(const ExportOptions& options) {
+  io::Config config =
+      options.config_path ? io::load_config_file(*options.config_path) : io::Config{};
+  for (const std::string& assignment : options.overrides) io::apply_override(config, assignment);
+  io::validate(config);
+  return config;
+}
+
+// The spec `granrheo run` prepares sample `sample` from (run_command.cpp's packing_spec and the
+// ensemble's seed + k), so that the exported grains are the ones a run shears.
+protocol::PackingSpec packing_spec(const io::Config& config, int sample) {
+  protocol::PackingSpec spec;
+  for (const io::Species& species : io::resolved_species(config.system)) {
+    spec.diameters.push_back(species.diameter);
+    spec.counts.push_back(species.count);
+  }
+  spec.phi = config.system.phi;
+  spec.seed = config.system.seed + static_cast<std::uint64_t>(sample);
+  spec.k = config.contact.k;
+  spec.skin = config.neighbor.skin;
+  spec.fire.force_tolerance = config.preparation.force_tolerance;
+  spec.fire.max_iterations = config.preparation.max_iterations;
+  return spec;
+}
+
+template <int D>
+void export_dimension(const io::Config& config, const ExportOptions& options) {
+  const protocol::PackingSpec spec = packing_spec(config, options.sample);
+  const auto start = std::chrono::steady_clock::now();
+  const protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  const double preparation_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string title =
+      fmt::format("granrheo packing, {}D, N = {}, phi = {}, seed {}, FIRE residual force {:.3g}", D,
+                  packing.particles.size(), spec.phi, spec.seed, packing.relaxation.max_force);
+  io::write_lammps_data<D>(options.output, packing.particles, packing.box, title);
+  if (!options.quiet) {
+    fmt::print(stderr,
+               "granrheo: wrote {}: {} grains in {}D, box edge {:.6g}, seed {}; FIRE {} after {} "
+               "iterations, residual force {:.2e}, {:.1f} s\n",
+               options.output, packing.particles.size(), D, packing.box.length[0], spec.seed,
+               packing.relaxation.converged ? "converged" : "stopped",
+               packing.relaxation.iterations, packing.relaxation.max_force, preparation_s);
+  }
+}
+
+}  // namespace
+
+int export_lammps_command(const ExportOptions& options) {
+  io::Config config;
+  try {
+    config = resolve_config(options);
+    if (options.sample < 0 || options.sample >= config.ensemble.samples) {
+      throw io::ConfigError(fmt::format("--sample: {} is not a sample of an ensemble of {}",
+                                        options.sample, config.ensemble.samples));
+    }
+    // Checked before the preparation, which may take minutes.
+    const std::filesystem::path directory = std::filesystem::absolute(options.output).parent_path();
+    if (!std::filesystem::is_directory(directory)) {
+      throw io::ConfigError(fmt::format("--out: '{}' is not a directory", directory.string()));
+    }
+  } catch (const io::ConfigError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  }
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  try {
+    if (config.system.dimension == 2) {
+      export_dimension<2>(config, options);
+    } else {
+      export_dimension<3>(config, options);
+    }
+  } catch (const std::invalid_argument& error) {
+    // The packing cannot be made from this config (e.g. a box too small for the neighbor list).
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace granrheo::cli

@@ -1,0 +1,23 @@
+// SIGINT and SIGTERM as a request to stop: the handler only records the signal (an atomic
+// store, async-signal-safe); the run loop looks at the flag once per step, finishes the step,
+// writes a checkpoint and returns. A second signal of either kind ends the process at once.
+#pragma once
+
+#include <atomic>
+
+namespace granrheo::cli {
+
+// Installs the handlers (idempotent) and ignores SIGXFSZ, so that exceeding a file size limit
+// is a write error with a message instead of a kill.
+void install_stop_handlers();
+
+// 0, or the number of the first signal received.
+const std::atomic<int>& stop_signal();
+
+// The exit code of a run stopped by `signal`: 128 + signal (130 for SIGINT, 143 for SIGTERM).
+int stop_exit_code(int signal);
+
+// "SIGINT", "SIGTERM", or "a signal".
+const char* signal_name(int signal);
+
+}  // namespace granrheo::cli

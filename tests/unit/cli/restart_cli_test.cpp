@@ -1,0 +1,284 @@
+// `granrheo run` under faults, as a user meets them: SIGINT and SIGTERM stop a run with a
+// checkpoint (exit codes 130, 143), `--resume DIR` continues it and the outputs are
+// byte-identical to an uninterrupted run's; a checkpoint that does not fit (corrupted, truncated,
+// another format version, another config) is refused with exit code 2 and nothing changed; a
+// write failure mid-run stops with a valid checkpoint and no torn row; an existing run directory
+// is not overwritten unless asked.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("granrheo_restart_cli_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string stderr_text;
+};
+
+Result finish(pid_t pid, const fs::path& stderr_path) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(stderr_path)};
+}
+
+// Starts `sh -c "<prefix>exec granrheo ARGS 2> ERR"`: the shell becomes granrheo, so that a
+// signal sent to the pid reaches it.
+pid_t spawn(const std::string& arguments, const fs::path& stderr_path,
+            const std::string& prefix = "") {
+  const std::string command = prefix + "exec " + std::string(GRANRHEO_BINARY) + " " + arguments +
+                              " 2> " + stderr_path.string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+Result granrheo(const std::string& arguments, const fs::path& stderr_path,
+                const std::string& prefix = "") {
+  return finish(spawn(arguments, stderr_path, prefix), stderr_path);
+}
+
+// Waits until `path` exists (the run has written its first checkpoint).
+bool wait_for(const fs::path& path) {
+  for (int i = 0; i < 1200; ++i) {
+    if (fs::exists(path)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  return false;
+}
+
+// Half a cycle of 400 grains at omega = 0.01: 1571 steps, a couple of seconds on one thread.
+const std::string kRun =
+    "run --quiet --threads 1 --set system.n=400 --set shear.cycles=0.5 "
+    "--set shear.transient_cycles=0 --set shear.omega=0.01 --set output.every=5 "
+    "--set output.checkpoint_every=20";
+
+// summary.json without what depends on the machine and the sessions (timings, threads).
+nlohmann::json physics_of(const fs::path& summary_path) {
+  nlohmann::json summary = nlohmann::json::parse(read_file(summary_path));
+  for (const char* key : {"wall_time_total_s", "wall_time_s", "steps_per_s", "particle_steps_per_s",
+                          "threads", "resumed_from_step"}) {
+    summary.erase(key);
+  }
+  summary["config"]["output"].erase("dir");
+  summary["preparation"].erase("wall_time_s");
+  for (auto& sample : summary["sample_results"]) {
+    sample.erase("wall_time_s");
+    sample["preparation"].erase("wall_time_s");
+  }
+  return summary;
+}
+
+void expect_same_outputs(const fs::path& reference, const fs::path& resumed) {
+  for (const char* name : {"timeseries.csv", "analysis.csv", "lissajous.csv"}) {
+    if (!fs::exists(reference / name)) continue;
+    EXPECT_EQ(read_file(reference / name), read_file(resumed / name)) << name;
+  }
+  EXPECT_EQ(physics_of(reference / "summary.json"), physics_of(resumed / "summary.json"));
+}
+
+// Stops a run with `signal` once it has checkpointed; returns its result.
+Result interrupt(const std::string& arguments, const fs::path& checkpoint, int signal,
+                 const fs::path& err) {
+  const pid_t pid = spawn(arguments, err);
+  EXPECT_TRUE(wait_for(checkpoint));
+  kill(pid, signal);
+  return finish(pid, err);
+}
+
+TEST(RestartCli, SignalsStopWithACheckpointAndResumeIsByteIdentical) {
+  const fs::path root = scratch("signals");
+  const fs::path err = root / "err";
+  ASSERT_EQ(granrheo(kRun + " --out " + (root / "reference").string(), err).exit_code, 0);
+  const fs::path dir = root / "run";
+  const fs::path checkpoint = dir / "checkpoint.bin";
+
+  const Result sigint = interrupt(kRun + " --out " + dir.string(), checkpoint, SIGINT, err);
+  EXPECT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
+  EXPECT_NE(sigint.stderr_text.find("stopped by SIGINT"), std::string::npos);
+  EXPECT_NE(sigint.stderr_text.find("granrheo run --resume " + dir.string()), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+
+  const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+  expect_same_outputs(root / "reference", dir);
+}
+
+TEST(RestartCli, StoppedTwiceBySignalsThenCompletedIsByteIdentical) {
+  const fs::path root = scratch("twice");
+  const fs::path err = root / "err";
+  ASSERT_EQ(granrheo(kRun + " --out " + (root / "reference").string(), err).exit_code, 0);
+  const fs::path dir = root / "run";
+  const fs::path checkpoint = dir / "checkpoint.bin";
+  int interruptions = 0;
+  const Result sigint = interrupt(kRun + " --out " + dir.string(), checkpoint, SIGINT, err);
+  ASSERT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
+  ++interruptions;
+  const std::string before = read_file(checkpoint);
+  // The resumed run (on two threads) is stopped by SIGTERM after its next checkpoint.
+  const pid_t pid = spawn("run --quiet --threads 2 --resume " + dir.string(), err);
+  for (int i = 0; i < 1200 && read_file(checkpoint) == before; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  kill(pid, SIGTERM);
+  const Result sigterm = finish(pid, err);
+  ASSERT_EQ(sigterm.exit_code, 143) << sigterm.stderr_text;
+  EXPECT_NE(sigterm.stderr_text.find("stopped by SIGTERM"), std::string::npos);
+  ++interruptions;
+  const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+  expect_same_outputs(root / "reference", dir);
+  EXPECT_EQ(interruptions, 2);
+}
+
+TEST(RestartCli, EnsembleResumesEverySample) {
+  const fs::path root = scratch("ensemble");
+  const fs::path err = root / "err";
+  std::string ensemble = kRun + " --set ensemble.samples=2";
+  ensemble.replace(ensemble.find("--threads 1"), 11, "--threads 2");
+  ASSERT_EQ(granrheo(ensemble + " --out " + (root / "reference").string(), err).exit_code, 0);
+  const fs::path dir = root / "run";
+  const Result sigint = interrupt(ensemble + " --out " + dir.string(),
+                                  dir / "sample-1" / "checkpoint.bin", SIGINT, err);
+  ASSERT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
+  const Result resumed = granrheo("run --quiet --threads 1 --resume " + dir.string(), err);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+  expect_same_outputs(root / "reference", dir);
+  for (const char* sample : {"sample-0", "sample-1"}) {
+    EXPECT_EQ(read_file(root / "reference" / sample / "timeseries.csv"),
+              read_file(dir / sample / "timeseries.csv"))
+        << sample;
+  }
+}
+
+// A checkpoint that does not fit the directory: exit code 2, one line naming the problem, and
+// neither the checkpoint nor timeseries.csv changed.
+TEST(RestartCli, CheckpointsThatDoNotFitAreRefused) {
+  const fs::path root = scratch("refused");
+  const fs::path err = root / "err";
+  const fs::path dir = root / "run";
+  ASSERT_EQ(granrheo(kRun + " --set shear.cycles=0.05 --out " + dir.string(), err).exit_code, 0);
+  const fs::path checkpoint = dir / "checkpoint.bin";
+  const std::string good = read_file(checkpoint);
+  const std::string config = read_file(dir / "config.toml");
+  const std::string rows = read_file(dir / "timeseries.csv");
+  ASSERT_GT(good.size(), 100u);
+  struct Case {
+    std::string name, bytes, config, set, message;
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x04;
+  std::string other_version = good;
+  other_version[8] = static_cast<char>(other_version[8] + 1);
+  std::string other_config = config;
+  other_config.replace(other_config.find("omega = "), 8, "omega = 2");
+  const Case cases[] = {
+      {"corrupted", flipped, config, "", "checksum"},
+      {"truncated", good.substr(0, good.size() - 1000), config, "", "truncated"},
+      {"empty", "", config, "", "not a granrheo checkpoint"},
+      {"version", other_version, config, "", "format version"},
+      {"edited_config", good, other_config, "", "another config"},
+      {"override", good, config, " --set contact.eta=0.5", "another config"},
+  };
+  int refused = 0;
+  for (const Case& c : cases) {
+    { std::ofstream(checkpoint, std::ios::binary) << c.bytes; }
+    { std::ofstream(dir / "config.toml", std::ios::binary) << c.config; }
+    const Result result = granrheo("run --quiet --resume " + dir.string() + c.set, err);
+    EXPECT_EQ(result.exit_code, 2) << c.name << ": " << result.stderr_text;
+    EXPECT_NE(result.stderr_text.find(c.message), std::string::npos)
+        << c.name << ": " << result.stderr_text;
+    EXPECT_NE(result.stderr_text.find("nothing was changed"), std::string::npos) << c.name;
+    EXPECT_EQ(std::count(result.stderr_text.begin(), result.stderr_text.end(), '\n'), 1)
+        << c.name << ": " << result.stderr_text;
+    EXPECT_EQ(read_file(checkpoint), c.bytes) << c.name;
+    EXPECT_EQ(read_file(dir / "timeseries.csv"), rows) << c.name;
+    ++refused;
+  }
+  EXPECT_EQ(refused, 6);
+}
+
+TEST(RestartCli, ExistingRunIsRefusedUnlessOverwrite) {
+  const fs::path root = scratch("existing");
+  const fs::path err = root / "err";
+  const fs::path dir = root / "run";
+  const std::string small = kRun + " --set shear.cycles=0.02 --out " + dir.string();
+  ASSERT_EQ(granrheo(small, err).exit_code, 0);
+  const std::string rows = read_file(dir / "timeseries.csv");
+  const Result again = granrheo(small + " --set system.seed=2", err);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.stderr_text.find("already holds a run"), std::string::npos) << again.stderr_text;
+  EXPECT_NE(again.stderr_text.find("--resume"), std::string::npos);
+  EXPECT_EQ(read_file(dir / "timeseries.csv"), rows);
+  const Result replaced = granrheo(small + " --set system.seed=2 --overwrite", err);
+  EXPECT_EQ(replaced.exit_code, 0) << replaced.stderr_text;
+  EXPECT_NE(read_file(dir / "timeseries.csv"), rows);
+}
+
+// A file size limit stops the writes part-way, as a full disk does (and also for root).
+TEST(RestartCli, WriteFailureStopsWithAValidCheckpointAndNoTornRow) {
+  const fs::path root = scratch("write_failure");
+  const fs::path err = root / "err";
+  const std::string every_step = kRun + " --set output.every=1 --set output.checkpoint_every=100";
+  ASSERT_EQ(granrheo(every_step + " --out " + (root / "reference").string(), err).exit_code, 0);
+  ASSERT_GT(fs::file_size(root / "reference" / "timeseries.csv"), 320'000u);
+  const fs::path dir = root / "run";
+  // 300 blocks: 150 or 300 KiB (512- or 1024-byte blocks), more than a checkpoint of these 400
+  // grains (about 60 kB), less than the rows.
+  const Result failed = granrheo(every_step + " --out " + dir.string(), err, "ulimit -f 300; ");
+  EXPECT_EQ(failed.exit_code, 1) << failed.stderr_text;
+  EXPECT_NE(failed.stderr_text.find("timeseries.csv: write failed"), std::string::npos)
+      << failed.stderr_text;
+  EXPECT_NE(failed.stderr_text.find("is valid"), std::string::npos) << failed.stderr_text;
+  const std::string rows = read_file(dir / "timeseries.csv");
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.back(), '\n') << "the last row is torn";
+  const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+  expect_same_outputs(root / "reference", dir);
+}
+
+TEST(RestartCli, RunNeedingMoreSpaceThanFreeIsRefused) {
+  const fs::path root = scratch("space");
+  const fs::path err = root / "err";
+  // A trajectory frame every step for 1e6 cycles: far more than any disk.
+  const Result result = granrheo(kRun +
+                                     " --set shear.cycles=1e6 --set output.trajectory_every=1 "
+                                     "--out " +
+                                     (root / "run").string(),
+                                 err);
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.stderr_text.find("MiB free"), std::string::npos) << result.stderr_text;
+  EXPECT_FALSE(fs::exists(root / "run" / "timeseries.csv"));
+}
+
+}  // namespace
