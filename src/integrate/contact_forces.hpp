@@ -4,8 +4,7 @@
 //   ContactSet::find_and_apply  the step's first evaluation: for each pair of the half list
 //              (see neighbor/verlet_list.hpp), r_ij = r_i - r_j - image shift; the pairs with
 //              |r_ij| < sigma_ij are kept with n_ij = r_ij / |r_ij|, the overlap
-//              sigma_ij - |r_ij| and the streaming term gamma_dot r_ij,x r_ij,y / |r_ij|, and
-//              their forces are added as in apply.
+//              sigma_ij - |r_ij|, and their forces are added as in apply.
 //   ContactSet::apply  each further evaluation (the corrections), over the kept contacts:
 //              v_ij = (v_i - v_j) . n_ij + gamma_dot r_ij,x r_ij,y / |r_ij|
 //              i.e. [(v_i - v_j) + gamma_dot r_ij,y e_x] . n_ij with peculiar v: the streaming
@@ -30,6 +29,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <type_traits>
 #include <vector>
 
@@ -70,7 +70,7 @@ class ContactSet {
  public:
   // The first force evaluation at new positions: finds the overlapping pairs of `list` (and
   // keeps them for `apply`) while it adds their forces, in one pass over the list.
-  // `strain_rate` is that of the step (the streaming term is stored with it). Writes the
+  // `strain_rate` is that of the step. Writes the
   // contact forces / m into `acceleration` (overwritten, not added to).
   template <bool Observe, class Law>
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
@@ -88,11 +88,10 @@ class ContactSet {
     const double inverse_mass = 1.0 / particles.mass;
     ConstArrays<D> position;
     for (int d = 0; d < D; ++d) position[d] = particles.position[d].data();
-    std::uint32_t* __restrict partner = partner_.data();
-    double* __restrict overlap = overlap_.data();
-    double* __restrict streaming = streaming_.data();
+    std::uint32_t* __restrict partner = partner_.get();
+    double* __restrict overlap = overlap_.get();
     std::array<double*, D> normal;
-    for (int d = 0; d < D; ++d) normal[d] = normal_[d].data();
+    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
     if constexpr (Observe) observables->resize(n);
 
 #pragma omp parallel
@@ -153,13 +152,12 @@ class ContactSet {
                 std::array<double, D> unit;
                 for (int d = 0; d < D; ++d) unit[d] = r[d][m] * inverse_distance;
                 const double pair_overlap = own_radius + radius[j] - distance;
-                const double pair_streaming = strain_rate * r[0][m] * r[1][m] * inverse_distance;
                 partner[slot] = j;
                 for (int d = 0; d < D; ++d) normal[d][slot] = unit[d];
                 overlap[slot] = pair_overlap;
-                streaming[slot] = pair_streaming;
                 ++slot;
-                double normal_velocity = pair_streaming;
+                double normal_velocity =
+                    streaming_velocity(strain_rate, own_radius + radius[j], pair_overlap, unit);
                 for (int d = 0; d < D; ++d) {
                   normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
                 }
@@ -188,15 +186,15 @@ class ContactSet {
   // `acceleration` (overwritten, not added to).
   template <bool Observe, class Law>
   void apply(const Particles<D>& particles, ConstArrays<D> velocity, const VerletList<D>& list,
-             const Law& law, MutableArrays<D> acceleration, GrainObservables* observables) const {
+             double strain_rate, const Law& law, MutableArrays<D> acceleration,
+             GrainObservables* observables) const {
     const std::size_t n = particles.size();
     const auto& tasks = list.task_begin();
     const double inverse_mass = 1.0 / particles.mass;
-    const std::uint32_t* __restrict partner = partner_.data();
-    const double* __restrict overlap = overlap_.data();
-    const double* __restrict streaming = streaming_.data();
+    const std::uint32_t* __restrict partner = partner_.get();
+    const double* __restrict overlap = overlap_.get();
     ConstArrays<D> normal;
-    for (int d = 0; d < D; ++d) normal[d] = normal_[d].data();
+    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
     const double* radius = particles.radius.data();
     if constexpr (Observe) observables->resize(n);
 
@@ -213,7 +211,10 @@ class ContactSet {
             RowSums sums;
             for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
               const std::uint32_t j = partner[c];
-              double normal_velocity = streaming[c];
+              std::array<double, D> unit;
+              for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+              double normal_velocity =
+                  streaming_velocity(strain_rate, radius[i] + radius[j], overlap[c], unit);
               for (int d = 0; d < D; ++d) {
                 normal_velocity += (own_velocity[d] - velocity[d][j]) * normal[d][c];
               }
@@ -260,6 +261,14 @@ class ContactSet {
   }
 
  private:
+  // gamma_dot r_x r_y / |r| = gamma_dot |r| n_x n_y, the normal part of the streaming velocity
+  // difference, with |r| from the stored overlap: both passes use this one expression, so
+  // they see the same value.
+  static double streaming_velocity(double strain_rate, double contact_distance, double overlap,
+                                   const std::array<double, D>& unit) {
+    return strain_rate * (contact_distance - overlap) * unit[0] * unit[1];
+  }
+
   // Entries per block of find_and_apply (rows are shorter: about 6 entries in the paper's 3D
   // packing, 3 in 2D).
   static constexpr std::uint32_t kBlock = 16;
@@ -303,19 +312,21 @@ class ContactSet {
   void reserve(std::size_t grains, std::size_t entries) {
     row_begin_.resize(grains);
     row_end_.resize(grains);
-    if (partner_.size() < entries) {
-      partner_.resize(entries);
-      overlap_.resize(entries);
-      streaming_.resize(entries);
-      for (int d = 0; d < D; ++d) normal_[d].resize(entries);
+    // Uninitialised storage: the pages of slots never written (a task's tail beyond its
+    // contacts) are never touched, so they cost no resident memory.
+    if (capacity_ < entries) {
+      capacity_ = entries + entries / 8;
+      partner_ = std::make_unique_for_overwrite<std::uint32_t[]>(capacity_);
+      overlap_ = std::make_unique_for_overwrite<double[]>(capacity_);
+      for (int d = 0; d < D; ++d) normal_[d] = std::make_unique_for_overwrite<double[]>(capacity_);
     }
   }
 
-  std::vector<std::uint32_t> row_begin_, row_end_;  // per grain: its contacts' slots
-  std::vector<std::uint32_t> partner_;              // per slot: j
-  std::array<std::vector<double>, D> normal_;       // per slot: n_ij
-  std::vector<double> overlap_;                     // per slot: sigma_ij - |r_ij|
-  std::vector<double> streaming_;                   // per slot: gamma_dot r_x r_y / |r_ij|
+  std::vector<std::uint32_t> row_begin_, row_end_;   // per grain: its contacts' slots
+  std::size_t capacity_ = 0;                         // slots allocated
+  std::unique_ptr<std::uint32_t[]> partner_;         // per slot: j
+  std::array<std::unique_ptr<double[]>, D> normal_;  // per slot: n_ij
+  std::unique_ptr<double[]> overlap_;                // per slot: sigma_ij - |r_ij|
 };
 
 // Contact forces / m in one call (find_and_apply), for callers that evaluate once per

@@ -125,9 +125,11 @@ class SllodLeapfrog {
       contacts_.template find_and_apply<false>(particles, predicted, list, strain_rate, law_,
                                                acceleration, nullptr);
     } else if (observables != nullptr) {
-      contacts_.template apply<true>(particles, predicted, list, law_, acceleration, observables);
+      contacts_.template apply<true>(particles, predicted, list, strain_rate, law_, acceleration,
+                                     observables);
     } else {
-      contacts_.template apply<false>(particles, predicted, list, law_, acceleration, nullptr);
+      contacts_.template apply<false>(particles, predicted, list, strain_rate, law_, acceleration,
+                                      nullptr);
     }
     // paper eq. (4): the SLLOD term -gamma_dot p_y e_x
     double* ax = particles.acceleration[0].data();

@@ -302,7 +302,7 @@ class VerletList {
                    const std::array<CellRun, 27>& runs, int run_count,
                    std::vector<std::uint32_t>& out_neighbors, std::vector<std::uint8_t>& out_images,
                    std::vector<std::uint8_t>& hits) const {
-    const double* __restrict sheared = sheared_x_.data();
+    const double* __restrict sheared = scratch_.data();
     const double* __restrict radius = particles.radius.data();
     const double* __restrict y = particles.position[1].data();
     const double* __restrict z = particles.position[D - 1].data();
@@ -399,9 +399,9 @@ class VerletList {
     const std::size_t n = particles.size();
     const Box<D>& box = boundary.box();
     const double tilt = boundary.tilt();
-    sheared_x_.resize(n);
+    scratch_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      sheared_x_[i] = particles.position[0][i] - tilt * particles.position[1][i];
+      scratch_[i] = particles.position[0][i] - tilt * particles.position[1][i];
     }
     offsets_.assign(n + 1, 0);
     block_neighbors_.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -413,8 +413,11 @@ class VerletList {
       const auto threads = static_cast<std::size_t>(omp_get_num_threads());
       const std::size_t begin = n * thread / threads;
       const std::size_t end = n * (thread + 1) / threads;
-      std::vector<std::uint32_t>& block_neighbors = block_neighbors_[thread];
-      std::vector<std::uint8_t>& block_images = block_images_[thread];
+      // The first block goes straight into the list (it starts at entry 0), so one thread needs
+      // no second copy of the list.
+      std::vector<std::uint32_t>& block_neighbors =
+          thread == 0 ? neighbors_ : block_neighbors_[thread];
+      std::vector<std::uint8_t>& block_images = thread == 0 ? images_ : block_images_[thread];
       block_neighbors.clear();
       block_images.clear();
       std::array<CellRun, 27> cells{};
@@ -438,9 +441,11 @@ class VerletList {
         neighbors_.resize(offsets_[n]);
         images_.resize(offsets_[n]);
       }
-      std::copy(block_neighbors.begin(), block_neighbors.end(),
-                neighbors_.begin() + offsets_[begin]);
-      std::copy(block_images.begin(), block_images.end(), images_.begin() + offsets_[begin]);
+      if (thread != 0) {
+        std::copy(block_neighbors.begin(), block_neighbors.end(),
+                  neighbors_.begin() + offsets_[begin]);
+        std::copy(block_images.begin(), block_images.end(), images_.begin() + offsets_[begin]);
+      }
     }
   }
 
@@ -453,8 +458,8 @@ class VerletList {
   std::int64_t builds_ = 0;
   std::array<int, D> cells_per_dim_{};
   std::vector<std::uint32_t> cell_of_, cell_start_, cursor_, order_, scratch_id_;
+  // The reordering's scratch, then (in fill_list) x - tilt y of each grain at the build.
   std::vector<double> scratch_;
-  std::vector<double> sheared_x_;                      // x - tilt y of each grain at the build
   std::vector<std::vector<std::uint8_t>> block_hits_;  // per-thread scratch of collect_row
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint8_t> images_;
