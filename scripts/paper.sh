@@ -40,7 +40,7 @@ done
 echo "granrheo paper: $(wc -l < "$plan") DEM runs, $jobs at a time, logs in $out/*.log"
 # Each run on one thread: independent runs on separate cores scale best at N = 4000.
 xargs -P "$jobs" -L 1 sh -c 'dir=$1; shift; mkdir -p "$dir";
-  '"$bin"' run --quiet --threads 1 --out "$dir" "$@" > "$dir.log" 2>&1 \
+  '"$bin"' run --quiet --overwrite --threads 1 --out "$dir" "$@" > "$dir.log" 2>&1 \
     && echo "  done $dir" || { echo "  FAILED $dir (see $dir.log)"; exit 255; }' sh < "$plan"
 rm -f "$plan"
 
@@ -63,7 +63,7 @@ for dim in 3 2; do
 done
 
 # The grains: a 2D packing at gamma = 1 on the first rise, with its contact-force network.
-"$bin" run --quiet --out "$out/snapshot-2d" --set system.dimension=2 --set system.phi=0.87 \
+"$bin" run --quiet --overwrite --out "$out/snapshot-2d" --set system.dimension=2 --set system.phi=0.87 \
   --set system.n="$n" --set shear.cycles=0.25 --set shear.transient_cycles=0 \
   --set output.trajectory_every=785
 /usr/bin/python3 scripts/paper_figures.py "$out"

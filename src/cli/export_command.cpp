@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "cli/setup.hpp"
 #include "io/config.hpp"
 #include "io/lammps_data.hpp"
 #include "protocol/preparation.hpp"
@@ -21,23 +22,6 @@ io::Config resolve_config(const ExportOptions& options) {
   for (const std::string& assignment : options.overrides) io::apply_override(config, assignment);
   io::validate(config);
   return config;
-}
-
-// The spec `granrheo run` prepares sample `sample` from (run_command.cpp's packing_spec and the
-// ensemble's seed + k), so that the exported grains are the ones a run shears.
-protocol::PackingSpec packing_spec(const io::Config& config, int sample) {
-  protocol::PackingSpec spec;
-  for (const io::Species& species : io::resolved_species(config.system)) {
-    spec.diameters.push_back(species.diameter);
-    spec.counts.push_back(species.count);
-  }
-  spec.phi = config.system.phi;
-  spec.seed = config.system.seed + static_cast<std::uint64_t>(sample);
-  spec.k = config.contact.k;
-  spec.skin = config.neighbor.skin;
-  spec.fire.force_tolerance = config.preparation.force_tolerance;
-  spec.fire.max_iterations = config.preparation.max_iterations;
-  return spec;
 }
 
 template <int D>

@@ -69,8 +69,6 @@ io::Config resolve_config(const RunOptions& options) {
   return config;
 }
 
-protocol::PackingSpec packing_spec(const io::Config& config);
-
 // The neighbor list needs a box edge of at least two cell widths, 2 * 1.5 (sigma_max + skin)
 // along x (VerletList::cell_width); a smaller system is a bad input, reported before any file
 // is created.
@@ -86,21 +84,6 @@ void check_system_size(const io::Config& config) {
         "an edge of at least {:.3g}; use more grains",
         config.system.n, config.system.phi, side, needed));
   }
-}
-
-protocol::PackingSpec packing_spec(const io::Config& config) {
-  protocol::PackingSpec spec;
-  for (const io::Species& species : io::resolved_species(config.system)) {
-    spec.diameters.push_back(species.diameter);
-    spec.counts.push_back(species.count);
-  }
-  spec.phi = config.system.phi;
-  spec.seed = config.system.seed;
-  spec.k = config.contact.k;
-  spec.skin = config.neighbor.skin;
-  spec.fire.force_tolerance = config.preparation.force_tolerance;
-  spec.fire.max_iterations = config.preparation.max_iterations;
-  return spec;
 }
 
 // Progress on stderr, throttled to a few updates per second; only on a terminal.

@@ -122,4 +122,19 @@ void check_output_space(const std::string& dir, std::uint64_t needed_bytes) {
   }
 }
 
+protocol::PackingSpec packing_spec(const io::Config& config, int sample) {
+  protocol::PackingSpec spec;
+  for (const io::Species& species : io::resolved_species(config.system)) {
+    spec.diameters.push_back(species.diameter);
+    spec.counts.push_back(species.count);
+  }
+  spec.phi = config.system.phi;
+  spec.seed = config.system.seed + static_cast<std::uint64_t>(sample);
+  spec.k = config.contact.k;
+  spec.skin = config.neighbor.skin;
+  spec.fire.force_tolerance = config.preparation.force_tolerance;
+  spec.fire.max_iterations = config.preparation.max_iterations;
+  return spec;
+}
+
 }  // namespace granrheo::cli

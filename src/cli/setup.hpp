@@ -6,11 +6,17 @@
 
 #include "io/config.hpp"
 #include "protocol/oscillatory_run.hpp"
+#include "protocol/preparation.hpp"
 
 namespace granrheo::cli {
 
 // The shear protocol, integrator and output intervals of a config.
 protocol::ShearRun shear_run(const io::Config& config);
+
+// The packing of a config: species, phi, seed, contact stiffness, skin and FIRE settings.
+// Sample k of an ensemble is prepared with seed + k (protocol::run_ensemble), which `sample`
+// applies here, so that `granrheo export-lammps --sample k` writes the grains a run shears.
+protocol::PackingSpec packing_spec(const io::Config& config, int sample = 0);
 
 // Creates `dir` (and its parents); on failure prints the one-line error naming output.dir and
 // returns false.
