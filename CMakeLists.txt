@@ -41,3 +41,9 @@ if(GRANRHEO_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# libFuzzer targets for the input readers (clang; see fuzz/CMakeLists.txt and the "fuzz" preset).
+option(GRANRHEO_FUZZ "Build the libFuzzer targets in fuzz/" OFF)
+if(GRANRHEO_FUZZ)
+  add_subdirectory(fuzz)
+endif()

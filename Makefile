@@ -6,10 +6,13 @@
 APT_PACKAGES := build-essential cmake g++ libomp-dev libtomlplusplus-dev libcli11-dev \
                 nlohmann-json3-dev libfmt-dev libeigen3-dev libgtest-dev libgmock-dev \
                 libbenchmark-dev clang-format python3-matplotlib
+# Only `make fuzz` needs these (clang's libFuzzer runtime is libclang_rt.fuzzer-x86_64.a).
+FUZZ_APT_PACKAGES := clang-14 libclang-rt-14-dev
+FUZZ_SECONDS ?= 60
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
-.PHONY: deps build run test asan-test format-check bench paper clean
+.PHONY: deps build run test asan-test format-check bench paper fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -27,7 +30,7 @@ build: deps
 	cmake --build --preset release -j $(JOBS)
 
 run: build
-	./build/release/src/cli/granrheo run --out $(RUN_DIR)
+	./build/release/src/cli/granrheo run --overwrite --out $(RUN_DIR)
 	./build/release/src/cli/granrheo plot $(RUN_DIR)
 
 test: build
@@ -40,6 +43,13 @@ asan-test: deps
 
 format-check: deps
 	clang-format --dry-run -Werror $$(git ls-files '*.cpp' '*.hpp')
+
+# libFuzzer targets of fuzz/ under ASan+UBSan, FUZZ_SECONDS each (fuzz/run.sh).
+fuzz: deps
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(FUZZ_APT_PACKAGES)"
+	cmake --preset fuzz
+	cmake --build --preset fuzz -j $(JOBS) --target fuzz_config fuzz_checkpoint
+	FUZZ_SECONDS=$(FUZZ_SECONDS) bash fuzz/run.sh build/fuzz
 
 # The paper's Figs. 1-3 in 3D and 2D (long: see docs/paper-reproduction.md).
 paper: build

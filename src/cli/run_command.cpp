@@ -84,6 +84,14 @@ void check_system_size(const io::Config& config) {
         "an edge of at least {:.3g}; use more grains",
         config.system.n, config.system.phi, side, needed));
   }
+  // Lab-frame positions of order the box edge keep about 16 digits: beyond 1e8 diameters the
+  // contact geometry (overlaps ~1e-3 of a diameter) would be lost in round-off.
+  if (side > 1e8 * largest) {
+    throw io::ConfigError(fmt::format(
+        "system.phi: {} grains at phi = {:.3g} spread over a box of edge {:.3g}, more than 1e8 "
+        "diameters: positions would lose the contact geometry; use a larger phi",
+        config.system.n, config.system.phi, side));
+  }
 }
 
 // Progress on stderr, throttled to a few updates per second; only on a terminal.

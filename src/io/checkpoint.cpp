@@ -68,7 +68,9 @@ class Writer {
     if constexpr (IsVector<T>::value) {
       using Element = typename IsVector<T>::Element;
       append_raw(out_, static_cast<std::uint64_t>(field.size()));
-      out_.append(reinterpret_cast<const char*>(field.data()), field.size() * sizeof(Element));
+      if (!field.empty()) {
+        out_.append(reinterpret_cast<const char*>(field.data()), field.size() * sizeof(Element));
+      }
     } else if constexpr (std::is_same_v<T, bool>) {
       append_raw(out_, static_cast<std::uint64_t>(field ? 1 : 0));
     } else {
@@ -106,7 +108,10 @@ class Reader {
                         name, count, left));
       }
       field.resize(static_cast<std::size_t>(count));
-      std::memcpy(field.data(), payload_.data() + position_, field.size() * sizeof(Element));
+      // An empty vector's data() may be null, which memcpy does not accept even for 0 bytes.
+      if (!field.empty()) {
+        std::memcpy(field.data(), payload_.data() + position_, field.size() * sizeof(Element));
+      }
       position_ += field.size() * sizeof(Element);
     } else if constexpr (std::is_same_v<T, bool>) {
       const auto value = take<std::uint64_t>(name);

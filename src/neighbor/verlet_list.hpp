@@ -196,9 +196,12 @@ class VerletList {
     const Box<D>& box = boundary.box();
     const std::size_t n = particles.size();
     std::size_t total_cells = 1;
+    // A dilute system would ask for far more cells than grains: wider cells are still correct
+    // (only fewer is wrong), so the count per axis is capped at about (8 N)^(1/D), at least 3.
+    const double cap = std::max(3.0, std::floor(std::pow(8.0 * static_cast<double>(n), 1.0 / D)));
     for (int d = 0; d < D; ++d) {
-      cells_per_dim_[d] =
-          std::max(1, static_cast<int>(std::floor(box.length[d] / cell_width(box, d))));
+      const double cells = std::floor(box.length[d] / cell_width(box, d));
+      cells_per_dim_[d] = static_cast<int>(std::clamp(cells, 1.0, cap));
       total_cells *= static_cast<std::size_t>(cells_per_dim_[d]);
     }
     cell_of_.resize(n);

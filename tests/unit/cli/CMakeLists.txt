@@ -9,3 +9,7 @@ add_dependencies(test_cli_models granrheo)
 granrheo_add_test(test_restart_cli unit SOURCES restart_cli_test.cpp LIBS granrheo::io)
 target_compile_definitions(test_restart_cli PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
 add_dependencies(test_restart_cli granrheo)
+
+granrheo_add_test(test_cli_bad_input unit SOURCES bad_input_test.cpp)
+target_compile_definitions(test_cli_bad_input PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
+add_dependencies(test_cli_bad_input granrheo)

@@ -106,6 +106,29 @@ TEST(Checkpoint, RoundTripsEveryField) {
             fixture.bytes);
 }
 
+// Regression (fuzz_checkpoint, UBSan): an empty field (a list with no entries) was copied with
+// memcpy from a null data() pointer. Under the sanitizer build this test fails on that call.
+TEST(Checkpoint, EmptyFieldsRoundTrip) {
+  Fixture fixture;
+  // Grains far apart: the list has no entries at all.
+  Particles<2> particles = fixture.simulation->particles;
+  particles.resize(2);
+  particles.radius = {0.1, 0.1};
+  particles.position[0] = {1.0, 4.0};
+  particles.position[1] = {1.0, 4.0};
+  VerletList<2> list(0.2, 0.3);
+  list.build(particles, LeesEdwards<2>::periodic(fixture.packing.box));
+  ASSERT_EQ(list.pair_entries(), 0u);
+  const std::string bytes = encode_checkpoint<2>(Fixture::kHash, fixture.sample, particles, list);
+  const CheckpointImage image = parse_checkpoint(bytes, "c");
+  SampleCheckpoint restored_sample;
+  Particles<2> restored;
+  VerletList<2> restored_list(0.2, 0.3);
+  read_checkpoint<2>(image, restored_sample, restored, restored_list);
+  EXPECT_EQ(restored.size(), 2u);
+  EXPECT_EQ(restored_list.pair_entries(), 0u);
+}
+
 TEST(Checkpoint, EveryTruncationIsRefused) {
   Fixture fixture;
   int refused = 0;

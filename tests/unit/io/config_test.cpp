@@ -487,9 +487,10 @@ TEST(Config, DottedDepthLimitNamesTheLine) {
   EXPECT_EQ(error_of([&] { parse_config("[shear]\n\n" + dotted_chain(257) + " = 1", "c.toml"); }),
             "c.toml:3: a dotted key or table header of more than 256 parts");
   // 256 parts reach the key check; strings and comments are not keys.
-  EXPECT_NE(
-      error_of([&] { parse_config(dotted_chain(256) + " = 1", "c.toml"); }).find("unknown section 'a'"),
-      std::string::npos);
+  EXPECT_NE(error_of([&] {
+              parse_config(dotted_chain(256) + " = 1", "c.toml");
+            }).find("unknown section 'a'"),
+            std::string::npos);
   const std::string quoted = "\"" + dotted_chain(1000) + "\"";
   EXPECT_EQ(
       parse_config("[output]\ndir = " + quoted + " # " + dotted_chain(1000), "c.toml").output.dir,
