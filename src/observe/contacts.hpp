@@ -22,32 +22,58 @@ struct ContactNetwork {
 
 // Buffers of analyse_contacts, kept by the caller so that output steps do not allocate.
 struct ContactScratch {
-  std::vector<int> contacts;          // per grain: contacts with non-rattlers
-  std::vector<std::uint8_t> rattler;  // per grain
+  std::vector<std::uint32_t> degree;    // per grain: contacts with grains not (yet) rattlers
+  std::vector<std::uint32_t> offsets;   // per grain: start of its partners in `partners`
+  std::vector<std::uint32_t> partners;  // both directions of every contact
+  std::vector<std::uint32_t> queue;     // rattlers whose partners are still to be updated
+  std::vector<std::uint8_t> rattler;    // per grain
 };
 
-// The contact set holds each contact once (i < j). Each round counts, for every grain, its
-// contacts with grains not yet marked, then marks the grains left with fewer than d + 1; it
-// stops when a round marks none. Integer counts, so the result does not depend on any order.
+// The contact set holds each contact once (i < j); the partners of every grain in both
+// directions are gathered first. Then every grain with fewer than d + 1 contacts is marked and
+// queued; taking a rattler from the queue lowers its partners' counts, which may mark and queue
+// them in turn. This peels the network to its (d+1)-core in time proportional to the contacts;
+// the remaining counts are the contacts among non-rattlers. Integer counts, so the result does
+// not depend on any order.
 template <int D>
 ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact_set,
                                 ContactScratch& scratch) {
-  std::vector<int>& contacts = scratch.contacts;
+  std::vector<std::uint32_t>& degree = scratch.degree;
+  std::vector<std::uint32_t>& offsets = scratch.offsets;
+  std::vector<std::uint32_t>& partners = scratch.partners;
+  std::vector<std::uint32_t>& queue = scratch.queue;
   std::vector<std::uint8_t>& rattler = scratch.rattler;
+  degree.assign(grains, 0);
+  contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
+    ++degree[i];
+    ++degree[j];
+  });
+  offsets.resize(grains + 1);
+  offsets[0] = 0;
+  for (std::size_t i = 0; i < grains; ++i) offsets[i + 1] = offsets[i] + degree[i];
+  partners.resize(offsets[grains]);
+  queue.assign(offsets.begin(), offsets.end() - 1);  // fill cursors, reused as the queue below
+  contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
+    partners[queue[i]++] = j;
+    partners[queue[j]++] = static_cast<std::uint32_t>(i);
+  });
   rattler.assign(grains, 0);
-  bool changed = true;
-  while (changed) {
-    contacts.assign(grains, 0);
-    contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
-      if (rattler[i] || rattler[j]) return;
-      ++contacts[i];
-      ++contacts[j];
-    });
-    changed = false;
-    for (std::size_t i = 0; i < grains; ++i) {
-      if (!rattler[i] && contacts[i] < D + 1) {
-        rattler[i] = 1;
-        changed = true;
+  queue.clear();
+  constexpr std::uint32_t kStable = D + 1;
+  for (std::size_t i = 0; i < grains; ++i) {
+    if (degree[i] < kStable) {
+      rattler[i] = 1;
+      queue.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  for (std::size_t next = 0; next < queue.size(); ++next) {
+    const std::uint32_t removed = queue[next];
+    for (std::uint32_t k = offsets[removed]; k < offsets[removed + 1]; ++k) {
+      const std::uint32_t partner = partners[k];
+      if (rattler[partner]) continue;
+      if (--degree[partner] < kStable) {
+        rattler[partner] = 1;
+        queue.push_back(partner);
       }
     }
   }
@@ -57,7 +83,7 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
     if (rattler[i]) {
       ++network.rattlers;
     } else {
-      total += contacts[i];
+      total += degree[i];
     }
   }
   const std::size_t kept = grains - network.rattlers;
