@@ -50,6 +50,15 @@ struct GrainObservables {
   std::vector<std::uint32_t> contacts;  // number of overlapping neighbors (both sides)
   std::vector<double> overlap_ratio;    // largest overlap / smaller diameter of its rows
 
+  // Sizes the arrays without clearing them: for a loop that stores every grain's entry.
+  void resize_for_overwrite(std::size_t n) {
+    for (auto* values : {&elastic_xy, &dissipative_xy, &virial_trace, &elastic_energy, &kinetic_xy,
+                         &kinetic_trace, &overlap_ratio}) {
+      values->resize(n);
+    }
+    contacts.resize(n);
+  }
+
   void resize(std::size_t n) {
     for (auto* values : {&elastic_xy, &dissipative_xy, &virial_trace, &elastic_energy, &kinetic_xy,
                          &kinetic_trace, &overlap_ratio}) {
@@ -92,13 +101,13 @@ class ContactSet {
     double* __restrict overlap = overlap_.get();
     std::array<double*, D> normal;
     for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
-    if constexpr (Observe) observables->resize(n);
+    if constexpr (Observe) observables->resize_for_overwrite(n);
 
 #pragma omp parallel
     {
-      zero(n, acceleration);
+      zero(n, acceleration, Observe ? observables : nullptr);
       for (const std::vector<std::uint32_t>& phase : list.phases()) {
-#pragma omp for schedule(dynamic)
+#pragma omp for schedule(static)
         for (std::size_t k = 0; k < phase.size(); ++k) {
           const std::uint32_t task = phase[k];
           // A task's contacts are packed from the slot of its first list entry: a row never has
@@ -196,13 +205,13 @@ class ContactSet {
     ConstArrays<D> normal;
     for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
     const double* radius = particles.radius.data();
-    if constexpr (Observe) observables->resize(n);
+    if constexpr (Observe) observables->resize_for_overwrite(n);
 
 #pragma omp parallel
     {
-      zero(n, acceleration);
+      zero(n, acceleration, Observe ? observables : nullptr);
       for (const std::vector<std::uint32_t>& phase : list.phases()) {
-#pragma omp for schedule(dynamic)
+#pragma omp for schedule(static)
         for (std::size_t k = 0; k < phase.size(); ++k) {
           const std::uint32_t task = phase[k];
           for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
@@ -300,11 +309,13 @@ class ContactSet {
     }
   };
 
-  // Inside a parallel region: shares the zeroing among the threads (ends with a barrier).
-  static void zero(std::size_t n, MutableArrays<D> values) {
+  // Inside a parallel region: shares the zeroing among the threads (ends with a barrier). The
+  // contact counts are the only observables the loop adds to (the others are stored per row).
+  static void zero(std::size_t n, MutableArrays<D> values, GrainObservables* observables) {
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       for (int d = 0; d < D; ++d) values[d][i] = 0.0;
+      if (observables != nullptr) observables->contacts[i] = 0;
     }
   }
 

@@ -141,6 +141,7 @@ class SllodLeapfrog {
   void record_kinetic(const Particles<D>& particles, GrainObservables& observables) const {
     const std::size_t count = particles.size();
     const double half_dt = 0.5 * dt_;
+#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < count; ++i) {
       std::array<double, D> v;
       for (int d = 0; d < D; ++d) {
