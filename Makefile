@@ -12,7 +12,7 @@ FUZZ_SECONDS ?= 60
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
-.PHONY: deps build run test asan-test format-check bench paper fuzz clean
+.PHONY: deps build run test asan-test format-check bench paper fig2 fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -54,6 +54,10 @@ fuzz: deps
 # The paper's Figs. 1-3 in 3D and 2D (long: see docs/paper-reproduction.md).
 paper: build
 	bash scripts/paper.sh
+
+# Fig. 2 alone in 3D, the whole-figure benchmark (docs/performance.md).
+fig2: build
+	bash scripts/fig2.sh
 
 bench: build
 	./build/release/bench/bench_engine
