@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "../../support/files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -37,12 +39,7 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using granrheo::testing::read_file;
 
 class BadInputCli : public testing::TestWithParam<CliBadInputCase> {
  protected:

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "../../support/files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,12 +31,7 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using granrheo::testing::read_file;
 
 Result granrheo(const std::string& arguments, const fs::path& stderr_path) {
   const std::string command =

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../../support/files.hpp"
 #include "io/timeseries.hpp"
 
 namespace {
@@ -42,12 +43,7 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using granrheo::testing::read_file;
 
 Result granrheo(const std::string& arguments) {
   const fs::path out = fs::temp_directory_path() / ("granrheo_models_test_" + test_id() + ".out");

@@ -19,6 +19,8 @@
 #include <string>
 #include <thread>
 
+#include "../../support/files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -30,12 +32,7 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using granrheo::testing::read_file;
 
 struct Result {
   int exit_code = -1;
