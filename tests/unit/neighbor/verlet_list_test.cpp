@@ -440,11 +440,12 @@ TEST(VerletList, BuildSortsGrainsByCell2D) { expect_sorted_by_cell<2>(0.7); }
 TEST(VerletList, BuildSortsGrainsByCell3D) { expect_sorted_by_cell<3>(1.9); }
 
 // The task layout behind the deterministic parallel force sums (header of verlet_list.hpp):
-// every row in exactly one task, every task in exactly one phase, tasks of one phase at least
-// three apart cyclically, and every pair of the list joining tasks at most one apart
-// cyclically, so that two tasks of one phase never touch the same grain.
+// the tasks cover the rows in order, every task is in exactly one phase, and the grains a task
+// touches (its rows and their neighbors) are disjoint from those of every other task of its
+// phase (the condition for threads to add to grains without a race). A phase with a single
+// task leaves a second thread idle, so the tasks per phase are checked too.
 template <int D>
-void expect_phases_touch_disjoint_grains(std::int64_t grains) {
+void expect_phases_touch_disjoint_grains(std::int64_t grains, std::size_t min_tasks_per_phase) {
   const auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 8));
   auto p = packing.particles;
   const auto boundary = at_strain<D>(packing.box, 0.7);
@@ -455,36 +456,45 @@ void expect_phases_touch_disjoint_grains(std::int64_t grains) {
   ASSERT_GE(task_count, 5u);  // enough layers for the check to mean something
   EXPECT_EQ(tasks.front(), 0u);
   EXPECT_EQ(tasks.back(), p.size());
-  std::vector<std::size_t> task_of(p.size());
-  for (std::size_t t = 0; t < task_count; ++t) {
-    ASSERT_LE(tasks[t], tasks[t + 1]);
-    for (std::uint32_t i = tasks[t]; i < tasks[t + 1]; ++i) task_of[i] = t;
-  }
-  auto cyclic_distance = [&](std::size_t a, std::size_t b) {
-    const std::size_t d = a > b ? a - b : b - a;
-    return std::min(d, task_count - d);
-  };
+  for (std::size_t t = 0; t < task_count; ++t) ASSERT_LE(tasks[t], tasks[t + 1]);
   std::vector<int> seen(task_count, 0);
+  // touched_by[g]: the last task of the current phase that touched grain g.
+  std::vector<std::int64_t> touched_by(p.size(), -1);
+  std::size_t pairs_checked = 0;
   for (const auto& phase : list.phases()) {
-    for (std::uint32_t t : phase) ++seen[t];
-    for (std::uint32_t a : phase) {
-      for (std::uint32_t b : phase) {
-        if (a != b) {
-          EXPECT_GE(cyclic_distance(a, b), 3u) << a << " " << b;
+    EXPECT_GE(phase.size(), min_tasks_per_phase);
+    std::fill(touched_by.begin(), touched_by.end(), -1);
+    for (std::uint32_t t : phase) {
+      ++seen[t];
+      auto touch = [&](std::uint32_t grain) {
+        EXPECT_TRUE(touched_by[grain] == -1 || touched_by[grain] == t)
+            << "grain " << grain << " in tasks " << touched_by[grain] << " and " << t;
+        touched_by[grain] = t;
+      };
+      for (std::uint32_t i = tasks[t]; i < tasks[t + 1]; ++i) {
+        touch(i);
+        for (std::uint32_t e = list.offsets()[i]; e < list.offsets()[i + 1]; ++e) {
+          touch(list.neighbors()[e]);
+          ++pairs_checked;
         }
       }
     }
   }
   for (int count : seen) EXPECT_EQ(count, 1);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::uint32_t e = list.offsets()[i]; e < list.offsets()[i + 1]; ++e) {
-      EXPECT_LE(cyclic_distance(task_of[i], task_of[list.neighbors()[e]]), 1u);
-    }
-  }
+  EXPECT_EQ(pairs_checked, list.pair_entries());
 }
 
-TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000); }
-TEST(VerletList, PhasesTouchDisjointGrains3D) { expect_phases_touch_disjoint_grains<3>(8000); }
+TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000, 1); }
+TEST(VerletList, PhasesTouchDisjointGrains3D) { expect_phases_touch_disjoint_grains<3>(8000, 4); }
+// Layer counts that are not multiples of three (left-over phases) and the paper's N = 4000.
+TEST(VerletList, PhasesTouchDisjointGrainsOddGrid3D) {
+  expect_phases_touch_disjoint_grains<3>(4000, 1);
+  expect_phases_touch_disjoint_grains<3>(5200, 1);
+}
+TEST(VerletList, PhasesTouchDisjointGrainsOddGrid2D) {
+  expect_phases_touch_disjoint_grains<2>(1000, 1);
+  expect_phases_touch_disjoint_grains<2>(1400, 1);
+}
 
 }  // namespace
 }  // namespace granrheo
