@@ -25,6 +25,8 @@
 // by observe/stress.hpp.
 #pragma once
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -103,92 +105,83 @@ class ContactSet {
     for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
     if constexpr (Observe) observables->resize_for_overwrite(n);
 
-#pragma omp parallel
-    {
-      zero(n, acceleration, Observe ? observables : nullptr);
-      for (const std::vector<std::uint32_t>& phase : list.phases()) {
-#pragma omp for schedule(static)
-        for (std::size_t k = 0; k < phase.size(); ++k) {
-          const std::uint32_t task = phase[k];
-          // A task's contacts are packed from the slot of its first list entry: a row never has
-          // more contacts than entries, so tasks cannot overlap.
-          std::uint32_t slot = row[tasks[task]];
-          for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-            std::array<double, D> own_position, own_velocity, force{};
+    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
+      // A task's contacts are packed from the slot of its first list entry: a row never has
+      // more contacts than entries, so tasks cannot overlap.
+      std::uint32_t slot = row[tasks[task]];
+      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+        std::array<double, D> own_position, own_velocity, force{};
+        for (int d = 0; d < D; ++d) {
+          own_position[d] = position[d][i];
+          own_velocity[d] = velocity[d][i];
+        }
+        const double own_radius = radius[i];
+        RowSums sums;
+        row_begin_[i] = slot;
+        // The row's entries in blocks: first the separations and the contact test of a
+        // whole block (independent iterations, so the loads and arithmetic of several
+        // entries overlap), with the contacts' positions in the block collected without a
+        // branch; then the square root, division and force for the contacts only (about
+        // half the entries; a branch per entry would be mispredicted constantly).
+        for (std::uint32_t block = row[i]; block < row[i + 1]; block += kBlock) {
+          const std::uint32_t block_size = std::min<std::uint32_t>(kBlock, row[i + 1] - block);
+          std::array<std::array<double, kBlock>, D> r;
+          std::array<double, kBlock> distance_squared;
+          std::array<std::uint8_t, kBlock> touching;
+          const std::uint32_t* __restrict block_neighbor = neighbor + block;
+          const std::uint8_t* __restrict block_image = image + block;
+          for (std::size_t m = 0; m < block_size; ++m) {
+            const std::uint32_t j = block_neighbor[m];
+            const std::uint8_t code = block_image[m];
+            double squared = 0.0;
             for (int d = 0; d < D; ++d) {
-              own_position[d] = position[d][i];
-              own_velocity[d] = velocity[d][i];
+              r[d][m] = own_position[d] - position[d][j] - shift[d][code];
+              squared += r[d][m] * r[d][m];
             }
-            const double own_radius = radius[i];
-            RowSums sums;
-            row_begin_[i] = slot;
-            // The row's entries in blocks: first the separations and the contact test of a
-            // whole block (independent iterations, so the loads and arithmetic of several
-            // entries overlap), with the contacts' positions in the block collected without a
-            // branch; then the square root, division and force for the contacts only (about
-            // half the entries; a branch per entry would be mispredicted constantly).
-            for (std::uint32_t block = row[i]; block < row[i + 1]; block += kBlock) {
-              const std::uint32_t block_size = std::min<std::uint32_t>(kBlock, row[i + 1] - block);
-              std::array<std::array<double, kBlock>, D> r;
-              std::array<double, kBlock> distance_squared;
-              std::array<std::uint8_t, kBlock> touching;
-              const std::uint32_t* __restrict block_neighbor = neighbor + block;
-              const std::uint8_t* __restrict block_image = image + block;
-              for (std::size_t m = 0; m < block_size; ++m) {
-                const std::uint32_t j = block_neighbor[m];
-                const std::uint8_t code = block_image[m];
-                double squared = 0.0;
-                for (int d = 0; d < D; ++d) {
-                  r[d][m] = own_position[d] - position[d][j] - shift[d][code];
-                  squared += r[d][m] * r[d][m];
-                }
-                distance_squared[m] = squared;
-                const double contact_distance = own_radius + radius[j];
-                touching[m] =
-                    static_cast<std::uint8_t>(squared < contact_distance * contact_distance);
-              }
-              std::array<std::uint32_t, kBlock> contact_at;
-              std::uint32_t contacts = 0;
-              for (std::uint32_t m = 0; m < block_size; ++m) {
-                contact_at[contacts] = m;
-                contacts += touching[m];
-              }
-              for (std::uint32_t c = 0; c < contacts; ++c) {
-                const std::uint32_t m = contact_at[c];
-                const std::uint32_t j = neighbor[block + m];
-                const double distance = std::sqrt(distance_squared[m]);
-                const double inverse_distance = 1.0 / distance;
-                std::array<double, D> unit;
-                for (int d = 0; d < D; ++d) unit[d] = r[d][m] * inverse_distance;
-                const double pair_overlap = own_radius + radius[j] - distance;
-                partner[slot] = j;
-                for (int d = 0; d < D; ++d) normal[d][slot] = unit[d];
-                overlap[slot] = pair_overlap;
-                ++slot;
-                double normal_velocity =
-                    streaming_velocity(strain_rate, own_radius + radius[j], pair_overlap, unit);
-                for (int d = 0; d < D; ++d) {
-                  normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
-                }
-                const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
-                const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
-                for (int d = 0; d < D; ++d) {
-                  force[d] += magnitude * unit[d];
-                  acceleration[d][j] -= magnitude * unit[d];
-                }
-                if constexpr (Observe) {
-                  sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
-                  ++observables->contacts[j];
-                }
-              }
+            distance_squared[m] = squared;
+            const double contact_distance = own_radius + radius[j];
+            touching[m] = static_cast<std::uint8_t>(squared < contact_distance * contact_distance);
+          }
+          std::array<std::uint32_t, kBlock> contact_at;
+          std::uint32_t contacts = 0;
+          for (std::uint32_t m = 0; m < block_size; ++m) {
+            contact_at[contacts] = m;
+            contacts += touching[m];
+          }
+          for (std::uint32_t c = 0; c < contacts; ++c) {
+            const std::uint32_t m = contact_at[c];
+            const std::uint32_t j = neighbor[block + m];
+            const double distance = std::sqrt(distance_squared[m]);
+            const double inverse_distance = 1.0 / distance;
+            std::array<double, D> unit;
+            for (int d = 0; d < D; ++d) unit[d] = r[d][m] * inverse_distance;
+            const double pair_overlap = own_radius + radius[j] - distance;
+            partner[slot] = j;
+            for (int d = 0; d < D; ++d) normal[d][slot] = unit[d];
+            overlap[slot] = pair_overlap;
+            ++slot;
+            double normal_velocity =
+                streaming_velocity(strain_rate, own_radius + radius[j], pair_overlap, unit);
+            for (int d = 0; d < D; ++d) {
+              normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
             }
-            row_end_[i] = slot;
-            for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-            if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+            const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
+            const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
+            for (int d = 0; d < D; ++d) {
+              force[d] += magnitude * unit[d];
+              acceleration[d][j] -= magnitude * unit[d];
+            }
+            if constexpr (Observe) {
+              sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
+              ++observables->contacts[j];
+            }
           }
         }
+        row_end_[i] = slot;
+        for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+        if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
       }
-    }
+    });
   }
 
   // Contact forces / m at the found contacts for the given (peculiar) velocities, written into
@@ -207,46 +200,38 @@ class ContactSet {
     const double* radius = particles.radius.data();
     if constexpr (Observe) observables->resize_for_overwrite(n);
 
-#pragma omp parallel
-    {
-      zero(n, acceleration, Observe ? observables : nullptr);
-      for (const std::vector<std::uint32_t>& phase : list.phases()) {
-#pragma omp for schedule(static)
-        for (std::size_t k = 0; k < phase.size(); ++k) {
-          const std::uint32_t task = phase[k];
-          for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-            std::array<double, D> own_velocity, force{};
-            for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
-            RowSums sums;
-            for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
-              const std::uint32_t j = partner[c];
-              std::array<double, D> unit;
-              for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
-              double normal_velocity =
-                  streaming_velocity(strain_rate, radius[i] + radius[j], overlap[c], unit);
-              for (int d = 0; d < D; ++d) {
-                normal_velocity += (own_velocity[d] - velocity[d][j]) * normal[d][c];
-              }
-              const contact::NormalForce f = law.evaluate(overlap[c], normal_velocity);
-              const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
-              for (int d = 0; d < D; ++d) {
-                force[d] += magnitude * normal[d][c];
-                acceleration[d][j] -= magnitude * normal[d][c];
-              }
-              if constexpr (Observe) {
-                std::array<double, D> unit;
-                for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
-                sums.add(law, f, overlap[c], radius[i] + radius[j] - overlap[c], unit, radius[i],
-                         radius[j]);
-                ++observables->contacts[j];
-              }
-            }
-            for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-            if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
+      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+        std::array<double, D> own_velocity, force{};
+        for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
+        RowSums sums;
+        for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
+          const std::uint32_t j = partner[c];
+          std::array<double, D> unit;
+          for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+          double normal_velocity =
+              streaming_velocity(strain_rate, radius[i] + radius[j], overlap[c], unit);
+          for (int d = 0; d < D; ++d) {
+            normal_velocity += (own_velocity[d] - velocity[d][j]) * normal[d][c];
+          }
+          const contact::NormalForce f = law.evaluate(overlap[c], normal_velocity);
+          const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
+          for (int d = 0; d < D; ++d) {
+            force[d] += magnitude * normal[d][c];
+            acceleration[d][j] -= magnitude * normal[d][c];
+          }
+          if constexpr (Observe) {
+            std::array<double, D> unit;
+            for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+            sums.add(law, f, overlap[c], radius[i] + radius[j] - overlap[c], unit, radius[i],
+                     radius[j]);
+            ++observables->contacts[j];
           }
         }
+        for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+        if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
       }
-    }
+    });
   }
 
   // Number of contacts found.
@@ -309,13 +294,33 @@ class ContactSet {
     }
   };
 
-  // Inside a parallel region: shares the zeroing among the threads (ends with a barrier). The
-  // contact counts are the only observables the loop adds to (the others are stored per row).
-  static void zero(std::size_t n, MutableArrays<D> values, GrainObservables* observables) {
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+  // Zeroes `values` (and the contact counts, the only observables the loops add to; the others
+  // are stored per row), then runs body(task) for every task of `list`, phase after phase. With
+  // several threads the zeroing and the tasks of each phase are shared statically; with one, a
+  // plain loop runs the same tasks in the same order (an OpenMP region and its barriers cost
+  // microseconds even for a team of one).
+  template <class TaskBody>
+  static void for_each_task(const VerletList<D>& list, std::size_t n, MutableArrays<D> values,
+                            GrainObservables* observables, TaskBody&& body) {
+    auto zero = [&](std::size_t i) {
       for (int d = 0; d < D; ++d) values[d][i] = 0.0;
       if (observables != nullptr) observables->contacts[i] = 0;
+    };
+    if (omp_get_max_threads() == 1) {
+      for (std::size_t i = 0; i < n; ++i) zero(i);
+      for (const std::vector<std::uint32_t>& phase : list.phases()) {
+        for (const std::uint32_t task : phase) body(task);
+      }
+      return;
+    }
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) zero(i);
+      for (const std::vector<std::uint32_t>& phase : list.phases()) {
+#pragma omp for schedule(static)
+        for (std::size_t k = 0; k < phase.size(); ++k) body(phase[k]);
+      }
     }
   }
 
