@@ -300,11 +300,12 @@ class VerletList {
 
   // Appends every j > i within the per-pair list cutoff sigma_ij + skin of grain i, with its
   // image code. The distance test runs over contiguous ranges of grains with a branch-free
-  // minimum image (the compiler vectorises it); only the few hits are then encoded.
+  // minimum image (the compiler vectorises it, see `block_hits_`); only the few hits are then
+  // encoded.
   void collect_row(const Particles<D>& particles, const Box<D>& box, double tilt, std::size_t i,
                    const std::array<CellRun, 27>& runs, int run_count,
                    std::vector<std::uint32_t>& out_neighbors, std::vector<std::uint8_t>& out_images,
-                   std::vector<std::uint8_t>& hits) const {
+                   std::vector<std::uint64_t>& hits) const {
     const double* __restrict sheared = scratch_.data();
     const double* __restrict radius = particles.radius.data();
     const double* __restrict y = particles.position[1].data();
@@ -314,7 +315,7 @@ class VerletList {
     const double own_z = z[i];
     const double own_reach = radius[i] + skin_;
     const double length_x = box.length[0], length_y = box.length[1], length_z = box.length[D - 1];
-    std::uint8_t* __restrict hit = hits.data();
+    std::uint64_t* __restrict hit = hits.data();
     for (int k = 0; k < run_count; ++k) {
       // Half list: only j > i; grains are sorted by cell, so a run's lower part is skipped.
       const std::uint32_t first =
@@ -345,7 +346,7 @@ class VerletList {
           distance_squared += dz * dz;
         }
         const double reach = own_reach + run_radius[m];
-        hit[m] = static_cast<std::uint8_t>(distance_squared < reach * reach);
+        hit[m] = static_cast<std::uint64_t>(distance_squared < reach * reach);
       }
       for (std::uint32_t m = 0; m < count; ++m) {
         if (!hit[m]) continue;
@@ -463,7 +464,11 @@ class VerletList {
   std::vector<std::uint32_t> cell_of_, cell_start_, cursor_, order_, scratch_id_;
   // The reordering's scratch, then (in fill_list) x - tilt y of each grain at the build.
   std::vector<double> scratch_;
-  std::vector<std::vector<std::uint8_t>> block_hits_;  // per-thread scratch of collect_row
+  // Per-thread scratch of collect_row: one flag per candidate, as wide as the doubles it is
+  // computed from, so that the vectorised test runs 4 or 8 candidates at a time (with byte
+  // flags gcc vectorises 32 or 64 candidates at a time, more than a run holds, and the short
+  // runs all took the scalar remainder loop: the 3D build took 1.5x longer).
+  std::vector<std::vector<std::uint64_t>> block_hits_;
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint8_t> images_;
   std::vector<std::uint32_t> task_begin_;
