@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -72,6 +73,24 @@ io::Config resolve_config(const RunOptions& options) {
 // The neighbor list needs a box edge of at least two cell widths, 2 * 1.5 (sigma_max + skin)
 // along x (VerletList::cell_width); a smaller system is a bad input, reported before any file
 // is created.
+// A single sample below this many grains runs on one thread unless told otherwise: with two,
+// the paper's N = 4000 in 3D ran at 0.8-0.95x of one thread in five of six whole runs on the
+// 2-core development machine (docs/performance.md: about 15 OpenMP regions and barriers per
+// step, three contact tasks per phase); from about 16,000 grains on, two threads are faster
+// (1.2x at 16,000, 1.4x at 32,000 and 64,000).
+constexpr std::int64_t kOneThreadBelowGrains = 10000;
+
+// --threads N if given; else OMP_NUM_THREADS if set; else all cores, or one for a single small
+// sample (an ensemble runs one sample per core). The output is the same bits for any choice.
+void set_threads(const io::Config& config, int requested) {
+  if (requested > 0) {
+    omp_set_num_threads(requested);
+  } else if (std::getenv("OMP_NUM_THREADS") == nullptr && config.ensemble.samples == 1 &&
+             config.system.n < kOneThreadBelowGrains) {
+    omp_set_num_threads(1);
+  }
+}
+
 void check_system_size(const io::Config& config) {
   const protocol::PackingSpec spec = packing_spec(config);
   const double side = protocol::packing_box_side(spec, config.system.dimension);
@@ -496,7 +515,7 @@ int run_command(const RunOptions& options) {
   try {
     config = resolve_config(options);
     check_system_size(config);
-    if (options.threads > 0) omp_set_num_threads(options.threads);
+    set_threads(config, options.threads);
     if (config.output.every == 0) {
       config.output.every = protocol::auto_output_every(shear_run(config));
     }

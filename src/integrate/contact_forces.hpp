@@ -306,7 +306,8 @@ class ContactSet {
       for (int d = 0; d < D; ++d) values[d][i] = 0.0;
       if (observables != nullptr) observables->contacts[i] = 0;
     };
-    if (omp_get_max_threads() == 1) {
+    // One thread: one in all, or a nested region (an ensemble's sample), which runs inactive.
+    if (omp_get_max_threads() == 1 || omp_get_active_level() >= omp_get_max_active_levels()) {
       for (std::size_t i = 0; i < n; ++i) zero(i);
       for (const std::vector<std::uint32_t>& phase : list.phases()) {
         for (const std::uint32_t task : phase) body(task);

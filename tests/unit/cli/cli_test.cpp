@@ -88,6 +88,27 @@ TEST(Cli, OutputIsIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(read_file(one / "timeseries.csv"), read_file(two / "timeseries.csv"));
 }
 
+// The thread count a run chose (summary.json), with the environment `environment` (env(1)
+// arguments) and the extra arguments `arguments`.
+int threads_chosen(const std::string& environment, const std::string& arguments) {
+  const fs::path dir = scratch("threads_default");
+  const fs::path err = fs::temp_directory_path() / "granrheo_cli_threads_default.err";
+  const std::string command = "env " + environment + " " + std::string(GRANRHEO_BINARY) + " " +
+                              kSmallRun + " " + arguments + " --out " + dir.string() + " 2> " +
+                              err.string();
+  const int status = std::system(command.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_file(err);
+  return nlohmann::json::parse(read_file(dir / "summary.json"))["threads"].get<int>();
+}
+
+// Without --threads and OMP_NUM_THREADS a single sample under 10,000 grains runs on one thread
+// (two are slower there, docs/performance.md); either setting is obeyed.
+TEST(Cli, SmallSingleSampleDefaultsToOneThread) {
+  EXPECT_EQ(threads_chosen("-u OMP_NUM_THREADS", ""), 1);
+  EXPECT_EQ(threads_chosen("-u OMP_NUM_THREADS", "--threads 2"), 2);
+  EXPECT_EQ(threads_chosen("OMP_NUM_THREADS=2", ""), 2);
+}
+
 // The column `name` of a timeseries.csv row, as a number.
 double column(const std::string& csv, int row, const std::string& name) {
   std::istringstream lines(csv);
