@@ -70,9 +70,6 @@ io::Config resolve_config(const RunOptions& options) {
   return config;
 }
 
-// The neighbor list needs a box edge of at least two cell widths, 2 * 1.5 (sigma_max + skin)
-// along x (VerletList::cell_width); a smaller system is a bad input, reported before any file
-// is created.
 // A single sample below this many grains runs on one thread unless told otherwise: with two,
 // the paper's N = 4000 in 3D ran at 0.8-0.95x of one thread in five of six whole runs on the
 // 2-core development machine (docs/performance.md: about 15 OpenMP regions and barriers per
@@ -91,6 +88,9 @@ void set_threads(const io::Config& config, int requested) {
   }
 }
 
+// The neighbor list needs a box edge of at least two cell widths, 2 * 1.5 (sigma_max + skin)
+// along x (VerletList::cell_width); a smaller system is a bad input, reported before any file
+// is created.
 void check_system_size(const io::Config& config) {
   const protocol::PackingSpec spec = packing_spec(config);
   const double side = protocol::packing_box_side(spec, config.system.dimension);
