@@ -9,10 +9,11 @@
 //
 // Deterministic parallel force sums (any thread count, same bits): a pair's force is added to
 // both of its grains, so two threads must never work on rows whose pairs share a grain. The
-// rows are cut into tasks, one per layer of cells along the last axis (z in 3D, y in 2D); a
-// layer's pairs reach only the layers next to it, so tasks three layers apart touch disjoint
-// grains. `phases()` groups the tasks so that no two tasks of one phase are closer than three
-// layers (cyclically); the phases run one after another and the tasks of a phase in parallel.
+// rows are cut into tasks of whole layers of cells along the last axis (z in 3D, y in 2D); a
+// layer's pairs reach only the layers next to it, so tasks that are not neighbors touch
+// disjoint grains. `phases()` holds two phases, the even and the odd tasks (split_tasks and
+// phases_for say why they never share a grain); the phases run one after another and the tasks
+// of a phase in parallel.
 // The order in which any grain receives its terms is then fixed by the phase, task, row and
 // entry order alone, whatever thread runs which task.
 //
@@ -363,34 +364,38 @@ class VerletList {
     }
   }
 
-  // One task per layer of cells along the last axis; with fewer than three layers every pair
-  // of layers is adjacent and all rows form a single task.
+  // Tasks of whole layers of cells along the last axis: an even number T of them, one layer
+  // each except the last, which takes the two or three layers left over (T = layers - 1 or
+  // layers - 2). With fewer than five layers all rows form a single task.
   void split_tasks() {
     const std::size_t layers = static_cast<std::size_t>(cells_per_dim_[D - 1]);
     const std::size_t cells_per_layer = (cell_start_.size() - 1) / layers;
     task_begin_.clear();
-    if (layers < 3) {
+    if (layers < 5) {
       task_begin_ = {0, cell_start_.back()};
     } else {
-      for (std::size_t layer = 0; layer <= layers; ++layer) {
+      const std::size_t tasks = layers % 2 == 1 ? layers - 1 : layers - 2;
+      for (std::size_t layer = 0; layer < tasks; ++layer) {
         task_begin_.push_back(cell_start_[layer * cells_per_layer]);
       }
+      task_begin_.push_back(cell_start_.back());
     }
     phases_ = phases_for(task_begin_.size() - 1);
   }
 
-  // Tasks 0 .. full-1 in three phases by task mod 3; the one or two tasks left over when the
-  // count is not a multiple of three each get a phase of their own, because they are next to
-  // each other or to task 0. A function of the task count alone.
+  // Two phases, the even tasks and the odd ones. A row's pairs reach its own layer and the next
+  // one, and the rows of layer 0 also reach the last layer (the half list keeps a pair in the
+  // row of its lower index), so task t touches its layers and the first layer of task t + 1,
+  // and task 0 also the last layer. Two tasks of one parity are never adjacent, and the last
+  // layer, which task 0 touches, is not the first layer of the last task (that task has at
+  // least two layers), which task T - 2 touches: no two tasks of a phase share a grain. With
+  // two threads each phase splits evenly at any even T (the paper's N = 4000 in 3D has nine
+  // layers: eight tasks, two phases of four). A function of the task count alone.
   static std::vector<std::vector<std::uint32_t>> phases_for(std::size_t tasks) {
-    if (tasks < 3) return {{0}};
-    const std::size_t full = tasks - tasks % 3;
-    std::vector<std::vector<std::uint32_t>> phases(3);
-    for (std::size_t task = 0; task < full; ++task) {
-      phases[task % 3].push_back(static_cast<std::uint32_t>(task));
-    }
-    for (std::size_t task = full; task < tasks; ++task) {
-      phases.push_back({static_cast<std::uint32_t>(task)});
+    if (tasks < 4) return {{0}};
+    std::vector<std::vector<std::uint32_t>> phases(2);
+    for (std::size_t task = 0; task < tasks; ++task) {
+      phases[task % 2].push_back(static_cast<std::uint32_t>(task));
     }
     return phases;
   }

@@ -484,16 +484,17 @@ void expect_phases_touch_disjoint_grains(std::int64_t grains, std::size_t min_ta
   EXPECT_EQ(pairs_checked, list.pair_entries());
 }
 
-TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000, 1); }
+TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000, 2); }
 TEST(VerletList, PhasesTouchDisjointGrains3D) { expect_phases_touch_disjoint_grains<3>(8000, 4); }
-// Layer counts that are not multiples of three (left-over phases) and the paper's N = 4000.
+// Odd and even layer counts (the last task takes two or three layers) and the paper's N = 4000
+// (nine layers: two phases of four tasks).
 TEST(VerletList, PhasesTouchDisjointGrainsOddGrid3D) {
-  expect_phases_touch_disjoint_grains<3>(4000, 1);
-  expect_phases_touch_disjoint_grains<3>(5200, 1);
+  expect_phases_touch_disjoint_grains<3>(4000, 4);
+  expect_phases_touch_disjoint_grains<3>(5200, 2);
 }
 TEST(VerletList, PhasesTouchDisjointGrainsOddGrid2D) {
-  expect_phases_touch_disjoint_grains<2>(1000, 1);
-  expect_phases_touch_disjoint_grains<2>(1400, 1);
+  expect_phases_touch_disjoint_grains<2>(1000, 2);
+  expect_phases_touch_disjoint_grains<2>(1400, 2);
 }
 
 }  // namespace
