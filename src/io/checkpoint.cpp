@@ -212,6 +212,19 @@ void check_list(const CheckpointImage& image, std::size_t n, VerletList<D>& list
   for (const auto& displacement : list.displacement_arrays()) {
     if (displacement.size() != n) fail("the displacement arrays do not match the grains");
   }
+  // The task layout of VerletList::split_tasks: rows 0 .. n in order, one task or an even
+  // number of at least four.
+  const auto& tasks = list.task_begin();
+  const std::size_t task_count = tasks.empty() ? 0 : tasks.size() - 1;
+  if (task_count == 0 || tasks.front() != 0 || tasks.back() != n) {
+    fail("the tasks do not cover the grains");
+  }
+  for (std::size_t t = 0; t < task_count; ++t) {
+    if (tasks[t + 1] < tasks[t]) fail("the tasks are out of order");
+  }
+  if (task_count != 1 && (task_count < 4 || task_count % 2 != 0)) {
+    fail("the task count is not one the list makes");
+  }
 }
 
 }  // namespace

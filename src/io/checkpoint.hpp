@@ -42,7 +42,9 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+// 2: the neighbor list's tasks in two phases (an even task count); version-1 lists had one
+// task per layer, which the two-phase rule would run with races.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
 inline constexpr std::size_t kCheckpointHeaderBytes = 40;
 
 // A sample's state beside the engine's: the run loop's, how far its outputs had been written

@@ -10,8 +10,8 @@
 // Deterministic parallel force sums (any thread count, same bits): a pair's force is added to
 // both of its grains, so two threads must never work on rows whose pairs share a grain. The
 // rows are cut into tasks of whole layers of cells along the last axis (z in 3D, y in 2D); a
-// layer's pairs reach only the layers next to it, so tasks that are not neighbors touch
-// disjoint grains. `phases()` holds two phases, the even and the odd tasks (split_tasks and
+// layer's pairs reach only the layers next to it, so tasks that are not neighbors (cyclically)
+// touch disjoint grains. `phases()` holds two phases, the even and the odd tasks (split_tasks and
 // phases_for say why they never share a grain); the phases run one after another and the tasks
 // of a phase in parallel.
 // The order in which any grain receives its terms is then fixed by the phase, task, row and
@@ -388,14 +388,22 @@ class VerletList {
   // row of its lower index), so task t touches its layers and the first layer of task t + 1,
   // and task 0 also the last layer. Two tasks of one parity are never adjacent, and the last
   // layer, which task 0 touches, is not the first layer of the last task (that task has at
-  // least two layers), which task T - 2 touches: no two tasks of a phase share a grain. With
-  // two threads each phase splits evenly at any even T (the paper's N = 4000 in 3D has nine
-  // layers: eight tasks, two phases of four). A function of the task count alone.
+  // least two layers), which task T - 2 touches: no two tasks of a phase share a grain. Two
+  // threads split a phase's T / 2 tasks evenly when 4 divides T (the paper's N = 4000 in 3D has
+  // nine layers: eight tasks, two phases of four), 3 : 2 tasks at T = 10. A function of the task
+  // count alone; a count split_tasks never makes (a restored list is checked for it, see
+  // io/checkpoint.cpp) gets one phase per task, which is race-free for any layout.
   static std::vector<std::vector<std::uint32_t>> phases_for(std::size_t tasks) {
-    if (tasks < 4) return {{0}};
-    std::vector<std::vector<std::uint32_t>> phases(2);
-    for (std::size_t task = 0; task < tasks; ++task) {
-      phases[task % 2].push_back(static_cast<std::uint32_t>(task));
+    std::vector<std::vector<std::uint32_t>> phases;
+    if (tasks >= 4 && tasks % 2 == 0) {
+      phases.resize(2);
+      for (std::size_t task = 0; task < tasks; ++task) {
+        phases[task % 2].push_back(static_cast<std::uint32_t>(task));
+      }
+    } else {
+      for (std::size_t task = 0; task < tasks; ++task) {
+        phases.push_back({static_cast<std::uint32_t>(task)});
+      }
     }
     return phases;
   }

@@ -173,7 +173,8 @@ TEST(Checkpoint, OtherVersionAndOtherConfigAreNamed) {
     parse_checkpoint(other_version, "c");
     FAIL();
   } catch (const CheckpointError& error) {
-    EXPECT_NE(std::string(error.what()).find("format version 2"), std::string::npos);
+    EXPECT_NE(std::string(error.what()).find("format version " + std::to_string(version)),
+              std::string::npos);
   }
 
   Config config;
@@ -198,6 +199,42 @@ TEST(Checkpoint, OtherVersionAndOtherConfigAreNamed) {
   Config three_d = config;
   three_d.system.dimension = 3;
   EXPECT_THROW(check_checkpoint_config(image, three_d), CheckpointError);
+}
+
+// The list's task layout is checked on reading (io/checkpoint.cpp, check_list): a file whose
+// task boundaries were changed and re-checksummed is refused, since tasks that overlap or miss
+// rows would race or leave grains without forces.
+TEST(Checkpoint, ReaderRejectsABrokenTaskLayout) {
+  Fixture fixture;
+  const std::vector<std::uint32_t>& tasks = fixture.simulation->list.task_begin();
+  ASSERT_GE(tasks.size(), 5u);  // 64 grains at phi = 0.8: five layers of cells, four tasks
+  std::string pattern(reinterpret_cast<const char*>(tasks.data()),
+                      tasks.size() * sizeof(std::uint32_t));
+  const std::size_t at = fixture.bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  auto with_task_begin = [&](std::size_t index, std::uint32_t value) {
+    std::string changed = fixture.bytes.substr(0, fixture.bytes.size() - 8);
+    std::memcpy(changed.data() + at + index * sizeof(std::uint32_t), &value, sizeof(value));
+    const std::uint64_t checksum = fnv1a(changed);
+    changed.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+    return changed;
+  };
+  SampleCheckpoint sample;
+  for (const std::string& changed :
+       {with_task_begin(1, tasks[2] + 1), with_task_begin(tasks.size() - 1, 63),
+        with_task_begin(0, 1)}) {
+    const CheckpointImage image = parse_checkpoint(changed, "c");
+    try {
+      checkpoint_packing<2>(image, sample);
+      ADD_FAILURE() << "a broken task layout was accepted";
+    } catch (const CheckpointError& error) {
+      EXPECT_NE(std::string(error.what()).find("inconsistent neighbor list"), std::string::npos)
+          << error.what();
+    }
+  }
+  // The unchanged bytes still read.
+  EXPECT_NO_THROW(
+      checkpoint_packing<2>(parse_checkpoint(with_task_begin(1, tasks[1]), "c"), sample));
 }
 
 TEST(Checkpoint, ReaderRejectsAnotherLayout) {

@@ -453,7 +453,7 @@ void expect_phases_touch_disjoint_grains(std::int64_t grains, std::size_t min_ta
   list.build(p, boundary);
   const auto& tasks = list.task_begin();
   const std::size_t task_count = tasks.size() - 1;
-  ASSERT_GE(task_count, 5u);  // enough layers for the check to mean something
+  ASSERT_GE(task_count, 4u);  // enough layers for the check to mean something
   EXPECT_EQ(tasks.front(), 0u);
   EXPECT_EQ(tasks.back(), p.size());
   for (std::size_t t = 0; t < task_count; ++t) ASSERT_LE(tasks[t], tasks[t + 1]);
@@ -486,14 +486,18 @@ void expect_phases_touch_disjoint_grains(std::int64_t grains, std::size_t min_ta
 
 TEST(VerletList, PhasesTouchDisjointGrains2D) { expect_phases_touch_disjoint_grains<2>(3000, 2); }
 TEST(VerletList, PhasesTouchDisjointGrains3D) { expect_phases_touch_disjoint_grains<3>(8000, 4); }
-// Odd and even layer counts (the last task takes two or three layers) and the paper's N = 4000
-// (nine layers: two phases of four tasks).
-TEST(VerletList, PhasesTouchDisjointGrainsOddGrid3D) {
+// Odd and even layer counts (the last task takes two or three layers), the smallest layout
+// (five layers, four tasks) and the paper's N = 4000 (nine layers: two phases of four tasks).
+// Layers from the box edge over the cell size 1.3: 3D N = 768: 5, 4000: 9, 5200: 10, 8000: 12;
+// 2D N = 1000: 22, 1100: 23, 1400: 26, 3000: 38.
+TEST(VerletList, PhasesTouchDisjointGrainsOtherGrids3D) {
+  expect_phases_touch_disjoint_grains<3>(768, 2);
   expect_phases_touch_disjoint_grains<3>(4000, 4);
-  expect_phases_touch_disjoint_grains<3>(5200, 2);
+  expect_phases_touch_disjoint_grains<3>(5200, 4);
 }
-TEST(VerletList, PhasesTouchDisjointGrainsOddGrid2D) {
+TEST(VerletList, PhasesTouchDisjointGrainsOtherGrids2D) {
   expect_phases_touch_disjoint_grains<2>(1000, 2);
+  expect_phases_touch_disjoint_grains<2>(1100, 2);
   expect_phases_touch_disjoint_grains<2>(1400, 2);
 }
 
