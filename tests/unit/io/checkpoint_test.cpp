@@ -228,7 +228,10 @@ TEST(Checkpoint, ReaderRejectsABrokenTaskLayout) {
       checkpoint_packing<2>(image, sample);
       ADD_FAILURE() << "a broken task layout was accepted";
     } catch (const CheckpointError& error) {
-      EXPECT_NE(std::string(error.what()).find("inconsistent neighbor list"), std::string::npos)
+      // "the tasks do not cover the grains" / "the tasks are out of order": the change hit the
+      // task boundaries, not another field with the same bytes.
+      EXPECT_NE(std::string(error.what()).find("inconsistent neighbor list: the tasks"),
+                std::string::npos)
           << error.what();
     }
   }
