@@ -14,7 +14,15 @@
 //              (paper eqs. 1-2) is added to i and subtracted from j: momentum is conserved to
 //              round-off.
 // The velocity-dependent pass touches only the contacts (about 57% of the list entries in the
-// paper's 3D packing) and needs no square root or division.
+// paper's 3D packing) and needs no square root or division. Both passes add the forces with one
+// row loop (add_row_forces).
+//
+// find_and_apply works a task in three loops: the separations and the contact test of every
+// entry, each written to the next free contact slot without a branch; the square roots and
+// divisions of the task's contacts in one vectorised loop over contiguous slots (a scalar
+// square root and division cost about 3.4 ns together on the development machine, eight in a
+// vector 0.43 ns each: measured, docs/performance.md); the forces, row by row. The arithmetic is
+// that of one loop per entry, so the bits are the same.
 //
 // Threads run the tasks of one phase of the list at a time (VerletList::phases), so no two
 // threads add to the same grain and every grain receives its terms in one fixed order: the
@@ -80,8 +88,7 @@ template <int D>
 class ContactSet {
  public:
   // The first force evaluation at new positions: finds the overlapping pairs of `list` (and
-  // keeps them for `apply`) while it adds their forces, in one pass over the list.
-  // `strain_rate` is that of the step. Writes the
+  // keeps them for `apply`) and adds their forces. `strain_rate` is that of the step. Writes the
   // contact forces / m into `acceleration` (overwritten, not added to).
   template <bool Observe, class Law>
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
@@ -102,84 +109,52 @@ class ContactSet {
     std::uint32_t* __restrict partner = partner_.get();
     double* __restrict overlap = overlap_.get();
     std::array<double*, D> normal;
-    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
+    ConstArrays<D> unit_vectors;
+    for (int d = 0; d < D; ++d) unit_vectors[d] = normal[d] = normal_[d].get();
     if constexpr (Observe) observables->resize_for_overwrite(n);
 
     for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
       // A task's contacts are packed from the slot of its first list entry: a row never has
       // more contacts than entries, so tasks cannot overlap.
-      std::uint32_t slot = row[tasks[task]];
+      const std::uint32_t first_slot = row[tasks[task]];
+      std::uint32_t slot = first_slot;
+      // 1. Every entry is written to the next free slot (j, r_ij, and |r_ij|^2 in the overlap
+      //    slot for now), and the slot advances only for a contact: no branch. A write after
+      //    the last contact lands on a slot not beyond the entry's own, inside the task's range.
       for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        std::array<double, D> own_position, own_velocity, force{};
-        for (int d = 0; d < D; ++d) {
-          own_position[d] = position[d][i];
-          own_velocity[d] = velocity[d][i];
-        }
+        std::array<double, D> own_position;
+        for (int d = 0; d < D; ++d) own_position[d] = position[d][i];
         const double own_radius = radius[i];
-        RowSums sums;
         row_begin_[i] = slot;
-        // The row's entries in blocks: first the separations and the contact test of a
-        // whole block (independent iterations, so the loads and arithmetic of several
-        // entries overlap), with the contacts' positions in the block collected without a
-        // branch; then the square root, division and force for the contacts only (about
-        // half the entries; a branch per entry would be mispredicted constantly).
-        for (std::uint32_t block = row[i]; block < row[i + 1]; block += kBlock) {
-          const std::uint32_t block_size = std::min<std::uint32_t>(kBlock, row[i + 1] - block);
-          std::array<std::array<double, kBlock>, D> r;
-          std::array<double, kBlock> distance_squared;
-          std::array<std::uint8_t, kBlock> touching;
-          const std::uint32_t* __restrict block_neighbor = neighbor + block;
-          const std::uint8_t* __restrict block_image = image + block;
-          for (std::size_t m = 0; m < block_size; ++m) {
-            const std::uint32_t j = block_neighbor[m];
-            const std::uint8_t code = block_image[m];
-            double squared = 0.0;
-            for (int d = 0; d < D; ++d) {
-              r[d][m] = own_position[d] - position[d][j] - shift[d][code];
-              squared += r[d][m] * r[d][m];
-            }
-            distance_squared[m] = squared;
-            const double contact_distance = own_radius + radius[j];
-            touching[m] = static_cast<std::uint8_t>(squared < contact_distance * contact_distance);
+        for (std::uint32_t entry = row[i]; entry < row[i + 1]; ++entry) {
+          const std::uint32_t j = neighbor[entry];
+          const std::uint8_t code = image[entry];
+          double squared = 0.0;
+          for (int d = 0; d < D; ++d) {
+            const double separation = own_position[d] - position[d][j] - shift[d][code];
+            normal[d][slot] = separation;
+            squared += separation * separation;
           }
-          std::array<std::uint32_t, kBlock> contact_at;
-          std::uint32_t contacts = 0;
-          for (std::uint32_t m = 0; m < block_size; ++m) {
-            contact_at[contacts] = m;
-            contacts += touching[m];
-          }
-          for (std::uint32_t c = 0; c < contacts; ++c) {
-            const std::uint32_t m = contact_at[c];
-            const std::uint32_t j = neighbor[block + m];
-            const double distance = std::sqrt(distance_squared[m]);
-            const double inverse_distance = 1.0 / distance;
-            std::array<double, D> unit;
-            for (int d = 0; d < D; ++d) unit[d] = r[d][m] * inverse_distance;
-            const double pair_overlap = own_radius + radius[j] - distance;
-            partner[slot] = j;
-            for (int d = 0; d < D; ++d) normal[d][slot] = unit[d];
-            overlap[slot] = pair_overlap;
-            ++slot;
-            double normal_velocity =
-                streaming_velocity(strain_rate, own_radius + radius[j], pair_overlap, unit);
-            for (int d = 0; d < D; ++d) {
-              normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
-            }
-            const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
-            const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
-            for (int d = 0; d < D; ++d) {
-              force[d] += magnitude * unit[d];
-              acceleration[d][j] -= magnitude * unit[d];
-            }
-            if constexpr (Observe) {
-              sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
-              ++observables->contacts[j];
-            }
-          }
+          partner[slot] = j;
+          overlap[slot] = squared;
+          const double contact_distance = own_radius + radius[j];
+          slot += static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
         }
         row_end_[i] = slot;
-        for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-        if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+      }
+      // 2. |r_ij| (into the overlap slot, until loop 3) and n_ij for all the task's contacts.
+      const std::uint32_t end_slot = slot;
+#pragma omp simd
+      for (std::uint32_t c = first_slot; c < end_slot; ++c) {
+        const double distance = std::sqrt(overlap[c]);
+        const double inverse_distance = 1.0 / distance;
+        for (int d = 0; d < D; ++d) normal[d][c] *= inverse_distance;
+        overlap[c] = distance;
+      }
+      // 3. The forces; the overlap sigma_ij - |r_ij| replaces |r_ij| in its slot.
+      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+        add_row_forces<Observe, true>(i, partner, unit_vectors, overlap, radius, velocity,
+                                      strain_rate, law, inverse_mass, acceleration, observables);
       }
     });
   }
@@ -202,34 +177,8 @@ class ContactSet {
 
     for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
       for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        std::array<double, D> own_velocity, force{};
-        for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
-        RowSums sums;
-        for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
-          const std::uint32_t j = partner[c];
-          std::array<double, D> unit;
-          for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
-          double normal_velocity =
-              streaming_velocity(strain_rate, radius[i] + radius[j], overlap[c], unit);
-          for (int d = 0; d < D; ++d) {
-            normal_velocity += (own_velocity[d] - velocity[d][j]) * normal[d][c];
-          }
-          const contact::NormalForce f = law.evaluate(overlap[c], normal_velocity);
-          const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
-          for (int d = 0; d < D; ++d) {
-            force[d] += magnitude * normal[d][c];
-            acceleration[d][j] -= magnitude * normal[d][c];
-          }
-          if constexpr (Observe) {
-            std::array<double, D> unit;
-            for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
-            sums.add(law, f, overlap[c], radius[i] + radius[j] - overlap[c], unit, radius[i],
-                     radius[j]);
-            ++observables->contacts[j];
-          }
-        }
-        for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-        if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+        add_row_forces<Observe, false>(i, partner, normal, overlap, radius, velocity, strain_rate,
+                                       law, inverse_mass, acceleration, observables);
       }
     });
   }
@@ -255,6 +204,51 @@ class ContactSet {
   }
 
  private:
+  // The forces of row i's contacts (slots row_begin_[i] .. row_end_[i]): added to j one by one,
+  // to i as one sum at the end of the row. FromDistance: the overlap slots hold |r_ij| (the
+  // first evaluation), which this replaces by the overlap sigma_ij - |r_ij|.
+  template <bool Observe, bool FromDistance, class Law, class Overlaps>
+  void add_row_forces(std::uint32_t i, const std::uint32_t* __restrict partner,
+                      ConstArrays<D> normal, Overlaps overlap, const double* __restrict radius,
+                      ConstArrays<D> velocity, double strain_rate, const Law& law,
+                      double inverse_mass, MutableArrays<D> acceleration,
+                      GrainObservables* observables) const {
+    std::array<double, D> own_velocity, force{};
+    for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
+    const double own_radius = radius[i];
+    RowSums sums;
+    for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
+      const std::uint32_t j = partner[c];
+      std::array<double, D> unit;
+      for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+      const double contact_distance = own_radius + radius[j];
+      double pair_overlap, distance;
+      if constexpr (FromDistance) {
+        distance = overlap[c];
+        pair_overlap = contact_distance - distance;
+        overlap[c] = pair_overlap;
+      } else {
+        pair_overlap = overlap[c];
+        distance = contact_distance - pair_overlap;
+      }
+      double normal_velocity =
+          streaming_velocity(strain_rate, contact_distance, pair_overlap, unit);
+      for (int d = 0; d < D; ++d) normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
+      const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
+      const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
+      for (int d = 0; d < D; ++d) {
+        force[d] += magnitude * unit[d];
+        acceleration[d][j] -= magnitude * unit[d];
+      }
+      if constexpr (Observe) {
+        sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
+        ++observables->contacts[j];
+      }
+    }
+    for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+    if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+  }
+
   // gamma_dot r_x r_y / |r| = gamma_dot |r| n_x n_y, the normal part of the streaming velocity
   // difference, with |r| from the stored overlap: both passes use this one expression, so
   // they see the same value.
@@ -262,10 +256,6 @@ class ContactSet {
                                    const std::array<double, D>& unit) {
     return strain_rate * (contact_distance - overlap) * unit[0] * unit[1];
   }
-
-  // Entries per block of find_and_apply (rows are shorter: about 6 entries in the paper's 3D
-  // packing, 3 in 2D).
-  static constexpr std::uint32_t kBlock = 16;
 
   // One row's shares of the stress sums (paper eq. 7): each contact's whole term.
   struct RowSums {
