@@ -94,6 +94,70 @@ class ContactSet {
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
                       const VerletList<D>& list, double strain_rate, const Law& law,
                       MutableArrays<D> acceleration, GrainObservables* observables) {
+    find_and_apply_impl<Observe, false>(particles, velocity, list, strain_rate, law, acceleration,
+                                        observables);
+  }
+
+  // The same for grains at rest in a box at rest (FIRE): every normal velocity is zero, so the
+  // velocities are not read; the forces have the same bits as find_and_apply's with zero
+  // velocities and strain rate (the dashpot's -eta * 0 adds a zero to a positive elastic force).
+  template <class Law>
+  void find_and_apply_at_rest(const Particles<D>& particles, const VerletList<D>& list,
+                              const Law& law, MutableArrays<D> acceleration) {
+    find_and_apply_impl<false, true>(particles, ConstArrays<D>{}, list, 0.0, law, acceleration,
+                                     nullptr);
+  }
+
+  // Contact forces / m at the found contacts for the given (peculiar) velocities, written into
+  // `acceleration` (overwritten, not added to).
+  template <bool Observe, class Law>
+  void apply(const Particles<D>& particles, ConstArrays<D> velocity, const VerletList<D>& list,
+             double strain_rate, const Law& law, MutableArrays<D> acceleration,
+             GrainObservables* observables) const {
+    const std::size_t n = particles.size();
+    const auto& tasks = list.task_begin();
+    const double inverse_mass = 1.0 / particles.mass;
+    const std::uint32_t* __restrict partner = partner_.get();
+    const double* __restrict overlap = overlap_.get();
+    ConstArrays<D> normal;
+    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
+    const double* radius = particles.radius.data();
+    if constexpr (Observe) observables->resize_for_overwrite(n);
+
+    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
+      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+        add_row_forces<Observe, false, false>(i, partner, normal, overlap, radius, velocity,
+                                              strain_rate, law, inverse_mass, acceleration,
+                                              observables);
+      }
+    });
+  }
+
+  // Number of contacts found.
+  std::size_t size(const VerletList<D>& list) const {
+    std::size_t total = 0;
+    const auto& tasks = list.task_begin();
+    for (std::size_t task = 0; task + 1 < tasks.size(); ++task) {
+      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+        total += row_end_[i] - row_begin_[i];
+      }
+    }
+    return total;
+  }
+
+  // Visits every contact (i, j) once, i < j, in row order.
+  template <class Visitor>
+  void for_each(std::size_t grains, Visitor&& visit) const {
+    for (std::size_t i = 0; i < grains; ++i) {
+      for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(i, partner_[c]);
+    }
+  }
+
+ private:
+  template <bool Observe, bool AtRest, class Law>
+  void find_and_apply_impl(const Particles<D>& particles, ConstArrays<D> velocity,
+                           const VerletList<D>& list, double strain_rate, const Law& law,
+                           MutableArrays<D> acceleration, GrainObservables* observables) {
     const std::size_t n = particles.size();
     reserve(n, list.pair_entries());
     const auto& tasks = list.task_begin();
@@ -153,68 +217,27 @@ class ContactSet {
       }
       // 3. The forces; the overlap sigma_ij - |r_ij| replaces |r_ij| in its slot.
       for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        add_row_forces<Observe, true>(i, partner, unit_vectors, overlap, radius, velocity,
-                                      strain_rate, law, inverse_mass, acceleration, observables);
+        add_row_forces<Observe, true, AtRest>(i, partner, unit_vectors, overlap, radius, velocity,
+                                              strain_rate, law, inverse_mass, acceleration,
+                                              observables);
       }
     });
   }
 
-  // Contact forces / m at the found contacts for the given (peculiar) velocities, written into
-  // `acceleration` (overwritten, not added to).
-  template <bool Observe, class Law>
-  void apply(const Particles<D>& particles, ConstArrays<D> velocity, const VerletList<D>& list,
-             double strain_rate, const Law& law, MutableArrays<D> acceleration,
-             GrainObservables* observables) const {
-    const std::size_t n = particles.size();
-    const auto& tasks = list.task_begin();
-    const double inverse_mass = 1.0 / particles.mass;
-    const std::uint32_t* __restrict partner = partner_.get();
-    const double* __restrict overlap = overlap_.get();
-    ConstArrays<D> normal;
-    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
-    const double* radius = particles.radius.data();
-    if constexpr (Observe) observables->resize_for_overwrite(n);
-
-    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        add_row_forces<Observe, false>(i, partner, normal, overlap, radius, velocity, strain_rate,
-                                       law, inverse_mass, acceleration, observables);
-      }
-    });
-  }
-
-  // Number of contacts found.
-  std::size_t size(const VerletList<D>& list) const {
-    std::size_t total = 0;
-    const auto& tasks = list.task_begin();
-    for (std::size_t task = 0; task + 1 < tasks.size(); ++task) {
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        total += row_end_[i] - row_begin_[i];
-      }
-    }
-    return total;
-  }
-
-  // Visits every contact (i, j) once, i < j, in row order.
-  template <class Visitor>
-  void for_each(std::size_t grains, Visitor&& visit) const {
-    for (std::size_t i = 0; i < grains; ++i) {
-      for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(i, partner_[c]);
-    }
-  }
-
- private:
   // The forces of row i's contacts (slots row_begin_[i] .. row_end_[i]): added to j one by one,
   // to i as one sum at the end of the row. FromDistance: the overlap slots hold |r_ij| (the
-  // first evaluation), which this replaces by the overlap sigma_ij - |r_ij|.
-  template <bool Observe, bool FromDistance, class Law, class Overlaps>
+  // first evaluation), which this replaces by the overlap sigma_ij - |r_ij|. AtRest: zero
+  // velocities, not read.
+  template <bool Observe, bool FromDistance, bool AtRest, class Law, class Overlaps>
   void add_row_forces(std::uint32_t i, const std::uint32_t* __restrict partner,
                       ConstArrays<D> normal, Overlaps overlap, const double* __restrict radius,
                       ConstArrays<D> velocity, double strain_rate, const Law& law,
                       double inverse_mass, MutableArrays<D> acceleration,
                       GrainObservables* observables) const {
-    std::array<double, D> own_velocity, force{};
-    for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
+    std::array<double, D> own_velocity{}, force{};
+    if constexpr (!AtRest) {
+      for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
+    }
     const double own_radius = radius[i];
     RowSums sums;
     for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
@@ -231,9 +254,13 @@ class ContactSet {
         pair_overlap = overlap[c];
         distance = contact_distance - pair_overlap;
       }
-      double normal_velocity =
-          streaming_velocity(strain_rate, contact_distance, pair_overlap, unit);
-      for (int d = 0; d < D; ++d) normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
+      double normal_velocity = 0.0;
+      if constexpr (!AtRest) {
+        normal_velocity = streaming_velocity(strain_rate, contact_distance, pair_overlap, unit);
+        for (int d = 0; d < D; ++d) {
+          normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
+        }
+      }
       const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
       const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
       for (int d = 0; d < D; ++d) {

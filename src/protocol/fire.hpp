@@ -2,8 +2,8 @@
 // (2006)), in the semi-implicit Euler form of Guenole et al., Comput. Mater. Sci. 175, 109584
 // (2020), with the parameters recommended there.
 //
-// Minimises the elastic energy of the contact law at fixed box (no shear, dashpot inactive
-// because the velocities seen by the force loop are zero). Converged when every grain's net
+// Minimises the elastic energy of the contact law at fixed box (no shear, dashpot inactive:
+// the force loop runs at rest, ContactSet::find_and_apply_at_rest, and reads no velocities). Converged when every grain's net
 // force is below `force_tolerance`. All global sums are deterministic_sum, so the relaxed
 // packing has the same bits for any thread count.
 #pragma once
@@ -45,11 +45,7 @@ template <int D, class Law>
 FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary,
                          VerletList<D>& list, const Law& law, const FireOptions& options) {
   const std::size_t n = particles.size();
-  std::array<std::vector<double>, D> zero_velocity;
-  ConstArrays<D> zero;
   for (int d = 0; d < D; ++d) {
-    zero_velocity[d].assign(n, 0.0);
-    zero[d] = zero_velocity[d].data();
     std::fill(particles.velocity[d].begin(), particles.velocity[d].end(), 0.0);
   }
   std::vector<double> blocks;
@@ -63,7 +59,7 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
     if (list.needs_rebuild()) list.build(particles, boundary);
     MutableArrays<D> force;
     for (int d = 0; d < D; ++d) force[d] = particles.acceleration[d].data();
-    compute_contact_forces<false>(particles, zero, list, 0.0, law, force, nullptr, contacts);
+    contacts.find_and_apply_at_rest(particles, list, law, force);
 
     auto& v = particles.velocity;
     auto& f = particles.acceleration;

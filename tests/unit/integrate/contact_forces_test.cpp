@@ -450,5 +450,37 @@ TEST(OptimisedKernel, SameBitsForAnyThreadCount3D) {
   expect_same_bits_for_any_thread_count<3>(6000);
 }
 
+// --- the at-rest path (FIRE) --------------------------------------------------------------------
+
+// find_and_apply_at_rest reads no velocities; with zero velocities and strain rate the general
+// path computes a zero normal velocity, so the dashpot adds -eta * 0 to a positive elastic force
+// and both must give the same bits (compared exactly). The at-rest forces are also checked
+// against the reference kernel, so that a loop that skipped its contacts could not pass.
+template <int D>
+void expect_at_rest_same_bits(std::int64_t grains) {
+  auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 17));
+  const auto boundary = LeesEdwards<D>::periodic(packing.box);
+  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
+  list.build(packing.particles, boundary);
+  const auto& p = packing.particles;
+  const auto law = contact::spring_dashpot(1.0, 1.0);
+  std::array<std::vector<double>, D> zero;
+  for (int d = 0; d < D; ++d) zero[d].assign(p.size(), 0.0);
+  const auto general = optimised<D>(p, const_views<D>(zero), list, 0.0, law);
+  ContactSet<D> contacts;
+  const auto at_rest = evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables*) {
+    contacts.find_and_apply_at_rest(p, list, law, acceleration);
+  });
+  for (int d = 0; d < D; ++d) EXPECT_EQ(at_rest.acceleration[d], general.acceleration[d]);
+  EXPECT_GT(contacts.size(list), static_cast<std::size_t>(grains));
+  const auto slow = reference<D>(p, const_views<D>(zero), boundary, 0.0, law);
+  const Comparison c =
+      compare<D>(general, slow, pair_scales<D>(p, const_views<D>(zero), list, 0.0, law));
+  EXPECT_LT(c.force, kRelative);
+}
+
+TEST(OptimisedKernel, AtRestPathHasTheSameBits2D) { expect_at_rest_same_bits<2>(800); }
+TEST(OptimisedKernel, AtRestPathHasTheSameBits3D) { expect_at_rest_same_bits<3>(1200); }
+
 }  // namespace
 }  // namespace granrheo
