@@ -145,11 +145,12 @@ class ContactSet {
     return total;
   }
 
-  // Visits every contact (i, j) once, i < j, in row order.
-  template <class Visitor>
-  void for_each(std::size_t grains, Visitor&& visit) const {
+  // Visits every row in order: visit(i, first, last) with [first, last) the partners j > i of
+  // grain i's contacts (each contact once, in its lower grain's row).
+  template <class RowVisitor>
+  void for_each_row(std::size_t grains, RowVisitor&& visit) const {
     for (std::size_t i = 0; i < grains; ++i) {
-      for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(i, partner_[c]);
+      visit(i, partner_.get() + row_begin_[i], partner_.get() + row_end_[i]);
     }
   }
 

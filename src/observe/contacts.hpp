@@ -43,20 +43,28 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
   std::vector<std::uint32_t>& partners = scratch.partners;
   std::vector<std::uint32_t>& queue = scratch.queue;
   std::vector<std::uint8_t>& rattler = scratch.rattler;
+  // Row by row, so that grain i's own count and fill cursor are added to once per row: one
+  // increment in memory per contact made a chain of dependent read-modify-writes on i.
   degree.assign(grains, 0);
-  contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
-    ++degree[i];
-    ++degree[j];
-  });
+  contact_set.for_each_row(
+      grains, [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
+        degree[i] += static_cast<std::uint32_t>(last - first);
+        for (const std::uint32_t* j = first; j != last; ++j) ++degree[*j];
+      });
   offsets.resize(grains + 1);
   offsets[0] = 0;
   for (std::size_t i = 0; i < grains; ++i) offsets[i + 1] = offsets[i] + degree[i];
   partners.resize(offsets[grains]);
   queue.assign(offsets.begin(), offsets.end() - 1);  // fill cursors, reused as the queue below
-  contact_set.for_each(grains, [&](std::size_t i, std::uint32_t j) {
-    partners[queue[i]++] = j;
-    partners[queue[j]++] = static_cast<std::uint32_t>(i);
-  });
+  contact_set.for_each_row(
+      grains, [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
+        std::uint32_t own = queue[i];
+        for (const std::uint32_t* j = first; j != last; ++j) {
+          partners[own++] = *j;
+          partners[queue[*j]++] = static_cast<std::uint32_t>(i);
+        }
+        queue[i] = own;
+      });
   rattler.assign(grains, 0);
   queue.clear();
   constexpr std::uint32_t kStable = D + 1;
