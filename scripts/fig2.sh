@@ -6,7 +6,10 @@
 #
 # Two lanes, one thread each (at N = 4000 one thread per run beats two threads on one run): the
 # omega = 1e-4 run, nine tenths of the steps, in one; omega = 1e-3, 1e-2, 1e-1 one after
-# another in the other. Each run's time is printed as it ends.
+# another in the other. When the second lane is done, the omega = 1e-4 run is stopped with
+# SIGTERM (it writes its checkpoint) and resumed with two threads on the freed core: the output
+# is the same for any thread count and exactly continued after a restart (tests/physics), so
+# the figure does not depend on when that happens. Each run's time is printed as it ends.
 #
 # Environment: FIG2_DIR (runs/fig2), FIG2_MEASURED_CYCLES (3), GRANRHEO_BIN
 # (build/release/src/cli/granrheo).
@@ -18,18 +21,29 @@ measured=${FIG2_MEASURED_CYCLES:-3}
 mkdir -p "$out"
 seconds_since() { awk -v now="$(date +%s%N)" -v then="$1" 'BEGIN { printf "%.1f", (now - then) / 1e9 }'; }
 start=$(date +%s%N)
-run() {
-  local omega=$1 run_start
-  run_start=$(date +%s%N)
-  "$bin" run --quiet --overwrite --threads 1 --out "$out/fig2-3d/omega$omega" \
-    --set system.dimension=3 --set system.phi=0.67 --set system.n=4000 \
-    --set shear.gamma0=1 --set shear.omega="$omega" --set shear.cycles=$((measured + 1)) \
-    --set shear.transient_cycles=1
-  echo "  omega = $omega: $(seconds_since "$run_start") s"
-}
-run 1e-4 &
+shear=(--quiet --set system.dimension=3 --set system.phi=0.67 --set system.n=4000
+  --set shear.gamma0=1 --set shear.cycles=$((measured + 1)) --set shear.transient_cycles=1)
+"$bin" run "${shear[@]}" --overwrite --threads 1 --out "$out/fig2-3d/omega1e-4" \
+  --set shear.omega=1e-4 &
 slow=$!
-for omega in 1e-3 1e-2 1e-1; do run "$omega"; done
-wait "$slow"
+for omega in 1e-3 1e-2 1e-1; do
+  run_start=$(date +%s%N)
+  "$bin" run "${shear[@]}" --overwrite --threads 1 --out "$out/fig2-3d/omega$omega" \
+    --set shear.omega="$omega"
+  echo "  omega = $omega: $(seconds_since "$run_start") s"
+done
+# The slow run exits with 143 when SIGTERM stops it (after writing its checkpoint), 0 if it had
+# already finished.
+kill -TERM "$slow" 2>/dev/null || true
+slow_status=0
+wait "$slow" || slow_status=$?
+if [[ $slow_status -eq 143 ]]; then
+  echo "  omega = 1e-4: stopped after $(seconds_since "$start") s on one thread, resumed on two"
+  "$bin" run --quiet --resume "$out/fig2-3d/omega1e-4" --threads 2
+elif [[ $slow_status -ne 0 ]]; then
+  echo "fig2: the omega = 1e-4 run failed (exit status $slow_status)" >&2
+  exit "$slow_status"
+fi
+echo "  omega = 1e-4: $(seconds_since "$start") s"
 /usr/bin/python3 scripts/paper_figures.py "$out" > /dev/null
 echo "granrheo fig2: $(seconds_since "$start") s in all; figures in $out/figures"
