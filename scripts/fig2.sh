@@ -9,7 +9,8 @@
 # another in the other. When the second lane is done, the omega = 1e-4 run is stopped with
 # SIGTERM (it writes its checkpoint) and resumed with two threads on the freed core: the output
 # is the same for any thread count and exactly continued after a restart (tests/physics), so
-# the figure does not depend on when that happens. Each run's time is printed as it ends.
+# the figure does not depend on when that happens (the run's "stopped by SIGTERM" notice on
+# stderr is that handoff). Each run's time is printed as it ends.
 #
 # Environment: FIG2_DIR (runs/fig2), FIG2_MEASURED_CYCLES (3), GRANRHEO_BIN
 # (build/release/src/cli/granrheo).
@@ -26,6 +27,8 @@ shear=(--quiet --set system.dimension=3 --set system.phi=0.67 --set system.n=400
 "$bin" run "${shear[@]}" --overwrite --threads 1 --out "$out/fig2-3d/omega1e-4" \
   --set shear.omega=1e-4 &
 slow=$!
+# If the other lane fails, the slow run is not left running on its own.
+trap 'kill -TERM "$slow" 2>/dev/null || true' EXIT
 for omega in 1e-3 1e-2 1e-1; do
   run_start=$(date +%s%N)
   "$bin" run "${shear[@]}" --overwrite --threads 1 --out "$out/fig2-3d/omega$omega" \
@@ -37,7 +40,8 @@ done
 kill -TERM "$slow" 2>/dev/null || true
 slow_status=0
 wait "$slow" || slow_status=$?
-if [[ $slow_status -eq 143 ]]; then
+trap - EXIT
+if [[ $slow_status -eq 143 && -f $out/fig2-3d/omega1e-4/checkpoint.bin ]]; then
   echo "  omega = 1e-4: stopped after $(seconds_since "$start") s on one thread, resumed on two"
   "$bin" run --quiet --resume "$out/fig2-3d/omega1e-4" --threads 2
 elif [[ $slow_status -ne 0 ]]; then

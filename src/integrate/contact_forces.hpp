@@ -361,7 +361,8 @@ class ContactSet {
   std::size_t capacity_ = 0;                         // slots allocated
   std::unique_ptr<std::uint32_t[]> partner_;         // per slot: j
   std::array<std::unique_ptr<double[]>, D> normal_;  // per slot: n_ij
-  std::unique_ptr<double[]> overlap_;                // per slot: sigma_ij - |r_ij|
+  std::unique_ptr<double[]> overlap_;  // per slot: sigma_ij - |r_ij| (within find_and_apply
+                                       // first |r_ij|^2, then |r_ij|)
 };
 
 // Contact forces / m in one call (find_and_apply), for callers that evaluate once per

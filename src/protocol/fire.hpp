@@ -3,9 +3,9 @@
 // (2020), with the parameters recommended there.
 //
 // Minimises the elastic energy of the contact law at fixed box (no shear, dashpot inactive:
-// the force loop runs at rest, ContactSet::find_and_apply_at_rest, and reads no velocities). Converged when every grain's net
-// force is below `force_tolerance`. All global sums are deterministic_sum, so the relaxed
-// packing has the same bits for any thread count.
+// the force loop runs at rest, ContactSet::find_and_apply_at_rest, and reads no velocities).
+// Converged when every grain's net force is below `force_tolerance`. All global sums are
+// deterministic_sum, so the relaxed packing has the same bits for any thread count.
 #pragma once
 
 #include <algorithm>

@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <iostream>
 #include <vector>
 
@@ -454,8 +455,9 @@ TEST(OptimisedKernel, SameBitsForAnyThreadCount3D) {
 
 // find_and_apply_at_rest reads no velocities; with zero velocities and strain rate the general
 // path computes a zero normal velocity, so the dashpot adds -eta * 0 to a positive elastic force
-// and both must give the same bits (compared exactly). The at-rest forces are also checked
-// against the reference kernel, so that a loop that skipped its contacts could not pass.
+// and both must give the same bits (compared as bytes, so that -0.0 against 0.0 or two NaNs
+// would also show). The at-rest forces are also checked against the reference kernel, so that a
+// loop that skipped its contacts in both paths could not pass.
 template <int D>
 void expect_at_rest_same_bits(std::int64_t grains) {
   auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 17));
@@ -468,14 +470,22 @@ void expect_at_rest_same_bits(std::int64_t grains) {
   for (int d = 0; d < D; ++d) zero[d].assign(p.size(), 0.0);
   const auto general = optimised<D>(p, const_views<D>(zero), list, 0.0, law);
   ContactSet<D> contacts;
-  const auto at_rest = evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables*) {
+  auto at_rest = evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables*) {
     contacts.find_and_apply_at_rest(p, list, law, acceleration);
   });
-  for (int d = 0; d < D; ++d) EXPECT_EQ(at_rest.acceleration[d], general.acceleration[d]);
+  for (int d = 0; d < D; ++d) {
+    ASSERT_EQ(at_rest.acceleration[d].size(), general.acceleration[d].size());
+    EXPECT_EQ(std::memcmp(at_rest.acceleration[d].data(), general.acceleration[d].data(),
+                          general.acceleration[d].size() * sizeof(double)),
+              0)
+        << "dimension " << d;
+  }
   EXPECT_GT(contacts.size(list), static_cast<std::size_t>(grains));
+  // The reference's observables are compared with the general path's (at_rest records none).
+  at_rest.observables = general.observables;
   const auto slow = reference<D>(p, const_views<D>(zero), boundary, 0.0, law);
   const Comparison c =
-      compare<D>(general, slow, pair_scales<D>(p, const_views<D>(zero), list, 0.0, law));
+      compare<D>(at_rest, slow, pair_scales<D>(p, const_views<D>(zero), list, 0.0, law));
   EXPECT_LT(c.force, kRelative);
 }
 

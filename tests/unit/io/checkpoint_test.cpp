@@ -240,6 +240,43 @@ TEST(Checkpoint, ReaderRejectsABrokenTaskLayout) {
       checkpoint_packing<2>(parse_checkpoint(with_task_begin(1, tasks[1]), "c"), sample));
 }
 
+// A neighbor at or below its row breaks the half list (each pair once, j > i); check_list
+// refuses it after the file was changed and re-checksummed.
+TEST(Checkpoint, ReaderRejectsANeighborBelowItsRow) {
+  Fixture fixture;
+  const VerletList<2>& list = fixture.simulation->list;
+  const std::vector<std::uint32_t>& neighbors = list.neighbors();
+  std::size_t row = 1;
+  while (row + 1 < list.offsets().size() && list.offsets()[row] == list.offsets()[row + 1]) ++row;
+  ASSERT_LT(row + 1, list.offsets().size());  // a row i >= 1 with an entry
+  std::string pattern(reinterpret_cast<const char*>(neighbors.data()),
+                      neighbors.size() * sizeof(std::uint32_t));
+  const std::size_t at = fixture.bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  auto with_entry = [&](std::uint32_t value) {
+    std::string changed = fixture.bytes.substr(0, fixture.bytes.size() - 8);
+    std::memcpy(changed.data() + at + list.offsets()[row] * sizeof(std::uint32_t), &value,
+                sizeof(value));
+    const std::uint64_t checksum = fnv1a(changed);
+    changed.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+    return changed;
+  };
+  SampleCheckpoint sample;
+  for (const std::uint32_t below : {static_cast<std::uint32_t>(row), 0u}) {
+    try {
+      checkpoint_packing<2>(parse_checkpoint(with_entry(below), "c"), sample);
+      ADD_FAILURE() << "neighbor " << below << " in row " << row << " was accepted";
+    } catch (const CheckpointError& error) {
+      EXPECT_NE(std::string(error.what()).find("a neighbor is not above its row"),
+                std::string::npos)
+          << error.what();
+    }
+  }
+  // The unchanged value still reads.
+  EXPECT_NO_THROW(checkpoint_packing<2>(
+      parse_checkpoint(with_entry(neighbors[list.offsets()[row]]), "c"), sample));
+}
+
 TEST(Checkpoint, ReaderRejectsAnotherLayout) {
   Fixture fixture;
   // A 3D reader of a 2D file, and a file whose payload was cut and re-checksummed.
