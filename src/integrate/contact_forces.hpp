@@ -208,8 +208,9 @@ class ContactSet {
         row_end_[i] = slot;
       }
       // 2. |r_ij| (into the overlap slot, until loop 3) and n_ij for all the task's contacts.
+      //    gcc vectorises it as written (vsqrtpd, vdivpd on zmm in the release build); no
+      //    `omp simd`, which clang turns into an error where it cannot vectorise (fuzz build).
       const std::uint32_t end_slot = slot;
-#pragma omp simd
       for (std::uint32_t c = first_slot; c < end_slot; ++c) {
         const double distance = std::sqrt(overlap[c]);
         const double inverse_distance = 1.0 / distance;
