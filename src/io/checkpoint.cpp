@@ -203,14 +203,13 @@ void check_list(const CheckpointImage& image, std::size_t n, VerletList<D>& list
       list.images().size() != list.neighbors().size()) {
     fail("offsets do not match the entries");
   }
-  for (std::uint32_t j : list.neighbors()) {
-    if (j >= n) fail("a neighbor index is out of range");
-  }
-  // The half list holds j > i in row i (VerletList::collect_row); the pair loops add each
+  // The half list holds i < j < n in row i (VerletList::collect_row); the pair loops add each
   // contact to both grains and the rattler analysis fills i's partners in one run on that basis.
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t entry = offsets[i]; entry < offsets[i + 1]; ++entry) {
-      if (list.neighbors()[entry] <= i) fail("a neighbor is not above its row");
+      const std::uint32_t j = list.neighbors()[entry];
+      if (j >= n) fail("a neighbor index is out of range");
+      if (j <= i) fail("a neighbor is not above its row");
     }
   }
   for (std::uint8_t code : list.images()) {

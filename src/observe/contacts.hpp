@@ -104,17 +104,14 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
 template <int D>
 ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<D>& list) {
   ContactSet<D> contact_set;
-  std::array<std::vector<double>, D> zeros, forces;
-  ConstArrays<D> velocity;
+  std::array<std::vector<double>, D> forces;
   MutableArrays<D> acceleration;
   for (int d = 0; d < D; ++d) {
-    zeros[d].assign(particles.size(), 0.0);
     forces[d].assign(particles.size(), 0.0);
-    velocity[d] = zeros[d].data();
     acceleration[d] = forces[d].data();
   }
-  contact_set.template find_and_apply<false>(
-      particles, velocity, list, 0.0, contact::spring_dashpot(1.0, 0.0), acceleration, nullptr);
+  contact_set.find_and_apply_at_rest(particles, list, contact::spring_dashpot(1.0, 0.0),
+                                     acceleration);
   ContactScratch scratch;
   return analyse_contacts<D>(particles.size(), contact_set, scratch);
 }
