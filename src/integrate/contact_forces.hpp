@@ -114,22 +114,41 @@ class ContactSet {
   void apply(const Particles<D>& particles, ConstArrays<D> velocity, const VerletList<D>& list,
              double strain_rate, const Law& law, MutableArrays<D> acceleration,
              GrainObservables* observables) const {
-    const std::size_t n = particles.size();
-    const auto& tasks = list.task_begin();
-    const double inverse_mass = 1.0 / particles.mass;
-    const std::uint32_t* __restrict partner = partner_.get();
-    const double* __restrict overlap = overlap_.get();
-    ConstArrays<D> normal;
-    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
-    const double* radius = particles.radius.data();
-    if constexpr (Observe) observables->resize_for_overwrite(n);
+    if constexpr (Observe) observables->resize_for_overwrite(particles.size());
+    for_each_task(list, particles.size(), acceleration, Observe ? observables : nullptr,
+                  [&](std::uint32_t task) {
+                    apply_task<Observe>(task, particles, velocity, list, strain_rate, law,
+                                        acceleration, observables);
+                  });
+  }
 
-    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        add_row_forces<Observe, false, false>(i, partner, normal, overlap, radius, velocity,
-                                              strain_rate, law, inverse_mass, acceleration,
-                                              observables);
-      }
+  // The same two evaluations for a caller that runs the whole step in one parallel region
+  // (SllodLeapfrog): every thread of the team calls them, or one thread outside any region.
+  // They open no region of their own and add to `acceleration` (and to the observables'
+  // contact counts), which the caller has zeroed; the tasks run phase by phase as above, with a
+  // barrier after each phase. Call prepare() first, outside the region.
+  void prepare(std::size_t grains, const VerletList<D>& list, GrainObservables* observables) {
+    reserve(grains, list.pair_entries());
+    if (observables != nullptr) observables->resize_for_overwrite(grains);
+  }
+
+  template <bool Observe, class Law>
+  void find_and_add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
+                            const VerletList<D>& list, double strain_rate, const Law& law,
+                            MutableArrays<D> acceleration, GrainObservables* observables) {
+    run_phases_in_team(list, [&](std::uint32_t task) {
+      find_task<Observe, false>(task, particles, velocity, list, strain_rate, law, acceleration,
+                                observables);
+    });
+  }
+
+  template <bool Observe, class Law>
+  void add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
+                   const VerletList<D>& list, double strain_rate, const Law& law,
+                   MutableArrays<D> acceleration, GrainObservables* observables) const {
+    run_phases_in_team(list, [&](std::uint32_t task) {
+      apply_task<Observe>(task, particles, velocity, list, strain_rate, law, acceleration,
+                          observables);
     });
   }
 
@@ -159,8 +178,19 @@ class ContactSet {
   void find_and_apply_impl(const Particles<D>& particles, ConstArrays<D> velocity,
                            const VerletList<D>& list, double strain_rate, const Law& law,
                            MutableArrays<D> acceleration, GrainObservables* observables) {
-    const std::size_t n = particles.size();
-    reserve(n, list.pair_entries());
+    prepare(particles.size(), list, Observe ? observables : nullptr);
+    for_each_task(list, particles.size(), acceleration, Observe ? observables : nullptr,
+                  [&](std::uint32_t task) {
+                    find_task<Observe, AtRest>(task, particles, velocity, list, strain_rate, law,
+                                               acceleration, observables);
+                  });
+  }
+
+  // One task of the first evaluation: finds its rows' contacts and adds their forces.
+  template <bool Observe, bool AtRest, class Law>
+  void find_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
+                 const VerletList<D>& list, double strain_rate, const Law& law,
+                 MutableArrays<D> acceleration, GrainObservables* observables) {
     const auto& tasks = list.task_begin();
     const std::uint32_t* __restrict row = list.offsets().data();
     const std::uint32_t* __restrict neighbor = list.neighbors().data();
@@ -176,54 +206,69 @@ class ContactSet {
     std::array<double*, D> normal;
     ConstArrays<D> unit_vectors;
     for (int d = 0; d < D; ++d) unit_vectors[d] = normal[d] = normal_[d].get();
-    if constexpr (Observe) observables->resize_for_overwrite(n);
-
-    for_each_task(list, n, acceleration, Observe ? observables : nullptr, [&](std::uint32_t task) {
-      // A task's contacts are packed from the slot of its first list entry: a row never has
-      // more contacts than entries, so tasks cannot overlap.
-      const std::uint32_t first_slot = row[tasks[task]];
-      std::uint32_t slot = first_slot;
-      // 1. Every entry is written to the next free slot (j, r_ij, and |r_ij|^2 in the overlap
-      //    slot for now), and the slot advances only for a contact: no branch. A write after
-      //    the last contact lands on a slot not beyond the entry's own, inside the task's range.
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        std::array<double, D> own_position;
-        for (int d = 0; d < D; ++d) own_position[d] = position[d][i];
-        const double own_radius = radius[i];
-        row_begin_[i] = slot;
-        for (std::uint32_t entry = row[i]; entry < row[i + 1]; ++entry) {
-          const std::uint32_t j = neighbor[entry];
-          const std::uint8_t code = image[entry];
-          double squared = 0.0;
-          for (int d = 0; d < D; ++d) {
-            const double separation = own_position[d] - position[d][j] - shift[d][code];
-            normal[d][slot] = separation;
-            squared += separation * separation;
-          }
-          partner[slot] = j;
-          overlap[slot] = squared;
-          const double contact_distance = own_radius + radius[j];
-          slot += static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
+    // A task's contacts are packed from the slot of its first list entry: a row never has
+    // more contacts than entries, so tasks cannot overlap.
+    const std::uint32_t first_slot = row[tasks[task]];
+    std::uint32_t slot = first_slot;
+    // 1. Every entry is written to the next free slot (j, r_ij, and |r_ij|^2 in the overlap
+    //    slot for now), and the slot advances only for a contact: no branch. A write after
+    //    the last contact lands on a slot not beyond the entry's own, inside the task's range.
+    for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+      std::array<double, D> own_position;
+      for (int d = 0; d < D; ++d) own_position[d] = position[d][i];
+      const double own_radius = radius[i];
+      row_begin_[i] = slot;
+      for (std::uint32_t entry = row[i]; entry < row[i + 1]; ++entry) {
+        const std::uint32_t j = neighbor[entry];
+        const std::uint8_t code = image[entry];
+        double squared = 0.0;
+        for (int d = 0; d < D; ++d) {
+          const double separation = own_position[d] - position[d][j] - shift[d][code];
+          normal[d][slot] = separation;
+          squared += separation * separation;
         }
-        row_end_[i] = slot;
+        partner[slot] = j;
+        overlap[slot] = squared;
+        const double contact_distance = own_radius + radius[j];
+        slot += static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
       }
-      // 2. |r_ij| (into the overlap slot, until loop 3) and n_ij for all the task's contacts.
-      //    gcc vectorises it as written (vsqrtpd, vdivpd on zmm in the release build); no
-      //    `omp simd`, which clang turns into an error where it cannot vectorise (fuzz build).
-      const std::uint32_t end_slot = slot;
-      for (std::uint32_t c = first_slot; c < end_slot; ++c) {
-        const double distance = std::sqrt(overlap[c]);
-        const double inverse_distance = 1.0 / distance;
-        for (int d = 0; d < D; ++d) normal[d][c] *= inverse_distance;
-        overlap[c] = distance;
-      }
-      // 3. The forces; the overlap sigma_ij - |r_ij| replaces |r_ij| in its slot.
-      for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
-        add_row_forces<Observe, true, AtRest>(i, partner, unit_vectors, overlap, radius, velocity,
-                                              strain_rate, law, inverse_mass, acceleration,
-                                              observables);
-      }
-    });
+      row_end_[i] = slot;
+    }
+    // 2. |r_ij| (into the overlap slot, until loop 3) and n_ij for all the task's contacts.
+    //    gcc vectorises it as written (vsqrtpd, vdivpd on zmm in the release build); no
+    //    `omp simd`, which clang turns into an error where it cannot vectorise (fuzz build).
+    const std::uint32_t end_slot = slot;
+    for (std::uint32_t c = first_slot; c < end_slot; ++c) {
+      const double distance = std::sqrt(overlap[c]);
+      const double inverse_distance = 1.0 / distance;
+      for (int d = 0; d < D; ++d) normal[d][c] *= inverse_distance;
+      overlap[c] = distance;
+    }
+    // 3. The forces; the overlap sigma_ij - |r_ij| replaces |r_ij| in its slot.
+    for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+      add_row_forces<Observe, true, AtRest>(i, partner, unit_vectors, overlap, radius, velocity,
+                                            strain_rate, law, inverse_mass, acceleration,
+                                            observables);
+    }
+  }
+
+  // One task of a further evaluation, over the contacts its rows found.
+  template <bool Observe, class Law>
+  void apply_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
+                  const VerletList<D>& list, double strain_rate, const Law& law,
+                  MutableArrays<D> acceleration, GrainObservables* observables) const {
+    const auto& tasks = list.task_begin();
+    const double inverse_mass = 1.0 / particles.mass;
+    const std::uint32_t* __restrict partner = partner_.get();
+    const double* __restrict overlap = overlap_.get();
+    ConstArrays<D> normal;
+    for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
+    const double* radius = particles.radius.data();
+    for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
+      add_row_forces<Observe, false, false>(i, partner, normal, overlap, radius, velocity,
+                                            strain_rate, law, inverse_mass, acceleration,
+                                            observables);
+    }
   }
 
   // The forces of row i's contacts (slots row_begin_[i] .. row_end_[i]): added to j one by one,
@@ -341,6 +386,17 @@ class ContactSet {
 #pragma omp for schedule(static)
         for (std::size_t k = 0; k < phase.size(); ++k) body(phase[k]);
       }
+    }
+  }
+
+  // The tasks of `list`, phase after phase, shared among the threads of the enclosing team by
+  // orphaned worksharing loops (their implicit barriers end each phase); outside any parallel
+  // region one thread runs them all in the same order.
+  template <class TaskBody>
+  static void run_phases_in_team(const VerletList<D>& list, TaskBody&& body) {
+    for (const std::vector<std::uint32_t>& phase : list.phases()) {
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < phase.size(); ++k) body(phase[k]);
     }
   }
 

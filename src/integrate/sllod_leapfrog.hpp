@@ -24,6 +24,8 @@
 // affine part is integrated exactly whatever gamma(t) is.
 #pragma once
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -58,25 +60,100 @@ class SllodLeapfrog {
     boundary.set_time(t);
     if (list.needs_rebuild()) list.build(particles, boundary);
     list.update_images(boundary);
-    const double strain_rate = boundary.strain_rate();
-    const double half_dt = 0.5 * dt_;
-
     for (int d = 0; d < D; ++d) predicted_[d].resize(count);
-    // 1. predicted full-step velocity from the previous acceleration, then `corrections_`
-    //    fixed-point updates from the new one; the last evaluation is the step's force.
-    for (int pass = 0; pass <= corrections_; ++pass) {
-      predict_full_step_velocity(particles);
-      evaluate(particles, list, strain_rate, pass == 0,
-               pass == corrections_ ? observables : nullptr);
-    }
-    if (observables != nullptr) record_kinetic(particles, *observables);
+    contacts_.prepare(count, list, observables);
+    thread_max_displacement_squared_.assign(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
 
-    // 3-4. kick and drift, tracking the non-affine displacement for the neighbor list
-    const double strain_increment = boundary.strain_at(time_at(n + 1, dt_)) - boundary.strain();
-    auto& displacement = list.displacement_arrays();
-    double max_displacement_squared = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_displacement_squared)
+    const StepContext context{particles, list, boundary.strain_rate(),
+                              boundary.strain_at(time_at(n + 1, dt_)) - boundary.strain(),
+                              observables};
+    // The whole step is one parallel region: its loops are orphaned worksharing loops (below),
+    // so a step pays for one region and a barrier per loop or phase, not a region per loop
+    // (4-5 us each on the development machine). One thread runs the same loops without a
+    // region; inside another region (an ensemble's sample) a team of one keeps the loops from
+    // binding to the outer team.
+    if (omp_get_max_threads() > 1 && omp_get_active_level() < omp_get_max_active_levels()) {
+#pragma omp parallel
+      step_in_team(context);
+    } else if (omp_get_level() > 0) {
+#pragma omp parallel num_threads(1)
+      step_in_team(context);
+    } else {
+      step_in_team(context);
+    }
+    const double max_displacement_squared = *std::max_element(
+        thread_max_displacement_squared_.begin(), thread_max_displacement_squared_.end());
+    list.set_max_displacement(std::sqrt(max_displacement_squared));
+    list.record_strain_increment(context.strain_increment);
+  }
+
+ private:
+  struct StepContext {
+    Particles<D>& particles;
+    VerletList<D>& list;
+    double strain_rate;
+    double strain_increment;  // gamma_{n+1} - gamma_n
+    GrainObservables* observables;
+  };
+
+  // The body of step(), run by every thread of the team. Each grain loop is fused with its
+  // neighbours (the SLLOD term with the next prediction or the kick), element by element in the
+  // order of the separate loops, so the bits are those of one loop after another.
+  void step_in_team(const StepContext& context) {
+    Particles<D>& particles = context.particles;
+    const std::size_t count = particles.size();
+    const double half_dt = 0.5 * dt_;
+    const double strain_rate = context.strain_rate;
+    GrainObservables* observables = context.observables;
+    ConstArrays<D> predicted;
+    MutableArrays<D> acceleration;
+    for (int d = 0; d < D; ++d) {
+      predicted[d] = predicted_[d].data();
+      acceleration[d] = particles.acceleration[d].data();
+    }
+    double* ax = acceleration[0];
+    const double* predicted_vy = predicted_[1].data();
+
+    // 1. predicted full-step velocity from the previous acceleration, which is then zeroed
+    //    for the evaluation's sums.
+    const bool first_observes = observables != nullptr && corrections_ == 0;
+#pragma omp for schedule(static)
     for (std::size_t i = 0; i < count; ++i) {
+      for (int d = 0; d < D; ++d) {
+        predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
+        particles.acceleration[d][i] = 0.0;
+      }
+      if (first_observes) observables->contacts[i] = 0;
+    }
+    // 2. the evaluations: the first finds the contacts at r_n; `corrections_` fixed-point
+    //    updates v*_n = v_{n-1/2} + (dt/2) a_n follow, each with the SLLOD term of the one
+    //    before; the last evaluation is the step's force.
+    for (int pass = 0; pass <= corrections_; ++pass) {
+      const bool last = pass == corrections_;
+      evaluate_in_team(particles, predicted, context.list, strain_rate, pass == 0,
+                       last ? observables : nullptr, acceleration);
+      if (last) break;
+      const bool next_observes = observables != nullptr && pass + 1 == corrections_;
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < count; ++i) {
+        ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4): the SLLOD term -gamma_dot p_y
+        for (int d = 0; d < D; ++d) {
+          predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
+          particles.acceleration[d][i] = 0.0;
+        }
+        if (next_observes) observables->contacts[i] = 0;
+      }
+    }
+
+    // 3-4. the SLLOD term of the last evaluation, the kinetic shares at v_n, then kick and
+    //      drift, tracking the non-affine displacement for the neighbor list
+    auto& displacement = context.list.displacement_arrays();
+    const double strain_increment = context.strain_increment;
+    double max_displacement_squared = 0.0;
+#pragma omp for schedule(static) nowait
+    for (std::size_t i = 0; i < count; ++i) {
+      ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4)
+      if (observables != nullptr) record_kinetic(particles, *observables, i);
       double displacement_squared = 0.0;
       for (int d = 0; d < D; ++d) {
         const double v = particles.velocity[d][i] + dt_ * particles.acceleration[d][i];
@@ -90,68 +167,44 @@ class SllodLeapfrog {
       particles.position[0][i] += strain_increment * y_mid;
       max_displacement_squared = std::max(max_displacement_squared, displacement_squared);
     }
-    list.set_max_displacement(std::sqrt(max_displacement_squared));
-    list.record_strain_increment(strain_increment);
+    // A maximum is the same in any order: each thread's, combined after the region.
+    thread_max_displacement_squared_[static_cast<std::size_t>(omp_get_thread_num())] =
+        max_displacement_squared;
   }
 
- private:
-  void predict_full_step_velocity(const Particles<D>& particles) {
-    const std::size_t count = particles.size();
-    const double half_dt = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < count; ++i) {
-      for (int d = 0; d < D; ++d) {
-        predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
-      }
-    }
-  }
-
-  // 2. a_n from the forces at r_n and the predicted velocity, plus the SLLOD term.
+  // 2. contact forces / m at r_n and the predicted velocity, added to the zeroed acceleration.
   // The positions are fixed during the step: the first evaluation finds the contacts and
   // their geometry, the corrections reuse them.
-  void evaluate(Particles<D>& particles, const VerletList<D>& list, double strain_rate, bool first,
-                GrainObservables* observables) {
-    const std::size_t count = particles.size();
-    ConstArrays<D> predicted;
-    MutableArrays<D> acceleration;
-    for (int d = 0; d < D; ++d) {
-      predicted[d] = predicted_[d].data();
-      acceleration[d] = particles.acceleration[d].data();
-    }
+  void evaluate_in_team(const Particles<D>& particles, ConstArrays<D> predicted,
+                        const VerletList<D>& list, double strain_rate, bool first,
+                        GrainObservables* observables, MutableArrays<D> acceleration) {
     if (first && observables != nullptr) {
-      contacts_.template find_and_apply<true>(particles, predicted, list, strain_rate, law_,
-                                              acceleration, observables);
+      contacts_.template find_and_add_in_team<true>(particles, predicted, list, strain_rate, law_,
+                                                    acceleration, observables);
     } else if (first) {
-      contacts_.template find_and_apply<false>(particles, predicted, list, strain_rate, law_,
-                                               acceleration, nullptr);
+      contacts_.template find_and_add_in_team<false>(particles, predicted, list, strain_rate, law_,
+                                                     acceleration, nullptr);
     } else if (observables != nullptr) {
-      contacts_.template apply<true>(particles, predicted, list, strain_rate, law_, acceleration,
-                                     observables);
+      contacts_.template add_in_team<true>(particles, predicted, list, strain_rate, law_,
+                                           acceleration, observables);
     } else {
-      contacts_.template apply<false>(particles, predicted, list, strain_rate, law_, acceleration,
-                                      nullptr);
+      contacts_.template add_in_team<false>(particles, predicted, list, strain_rate, law_,
+                                            acceleration, nullptr);
     }
-    // paper eq. (4): the SLLOD term -gamma_dot p_y e_x
-    double* ax = particles.acceleration[0].data();
-    const double* vy = predicted_[1].data();
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < count; ++i) ax[i] -= strain_rate * vy[i];
   }
 
-  void record_kinetic(const Particles<D>& particles, GrainObservables& observables) const {
-    const std::size_t count = particles.size();
+  // The kinetic shares of grain i at the full-step velocity v_n = v_{n-1/2} + (dt/2) a_n.
+  void record_kinetic(const Particles<D>& particles, GrainObservables& observables,
+                      std::size_t i) const {
     const double half_dt = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < count; ++i) {
-      std::array<double, D> v;
-      for (int d = 0; d < D; ++d) {
-        v[d] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
-      }
-      double squared = 0.0;
-      for (int d = 0; d < D; ++d) squared += v[d] * v[d];
-      observables.kinetic_xy[i] = particles.mass * v[0] * v[1];
-      observables.kinetic_trace[i] = particles.mass * squared;
+    std::array<double, D> v;
+    for (int d = 0; d < D; ++d) {
+      v[d] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
     }
+    double squared = 0.0;
+    for (int d = 0; d < D; ++d) squared += v[d] * v[d];
+    observables.kinetic_xy[i] = particles.mass * v[0] * v[1];
+    observables.kinetic_trace[i] = particles.mass * squared;
   }
 
   double dt_;
@@ -159,6 +212,7 @@ class SllodLeapfrog {
   int corrections_;
   std::array<std::vector<double>, D> predicted_;
   ContactSet<D> contacts_;
+  std::vector<double> thread_max_displacement_squared_;  // per thread, combined after a step
 };
 
 }  // namespace granrheo
