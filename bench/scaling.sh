@@ -27,7 +27,9 @@
 # Environment: BUILD_DIR (default build/release), OUT (default runs/scaling), SIZES, DIMENSIONS,
 # WINDOW_STEPS (default 300), PARTICLE_STEPS_3D (2.4e7), PARTICLE_STEPS_2D (3.2e7),
 # MAX_CELL (4000), THREADED_FROM (64000), ENSEMBLE_N (4000),
-# ENSEMBLE_STEPS (3000; 0 skips the ensemble check).
+# ENSEMBLE_STEPS (3000; 0 skips the ensemble check). OpenMP's wait policy is left as it is (as
+# `granrheo run` gets it): OMP_WAIT_POLICY=passive puts a thread to sleep at every barrier, and
+# a step has about seven (64,000 grains, two threads: 1.64x one thread passive, 1.92x default).
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -44,7 +46,6 @@ ENSEMBLE_N=${ENSEMBLE_N:-4000}
 ENSEMBLE_STEPS=${ENSEMBLE_STEPS:-3000}
 BENCH=$BUILD_DIR/bench/bench_scaling
 GRANRHEO=$BUILD_DIR/src/cli/granrheo
-export OMP_WAIT_POLICY=passive
 
 for binary in "$BENCH" "$GRANRHEO"; do
   [[ -x $binary ]] || { echo "scaling: $binary not found: build first (or set BUILD_DIR)" >&2; exit 2; }
