@@ -4,8 +4,8 @@
 //   ContactSet::find_and_apply  the step's first evaluation: for each pair of the half list
 //              (see neighbor/verlet_list.hpp), r_ij = r_i - r_j - image shift; the pairs with
 //              |r_ij| < sigma_ij are kept with n_ij = r_ij / |r_ij|, the overlap
-//              sigma_ij - |r_ij|, and their forces are added as in apply.
-//   ContactSet::apply  each further evaluation (the corrections), over the kept contacts:
+//              sigma_ij - |r_ij|, and their forces are added as in add_in_team.
+//   ContactSet::add_in_team  each further evaluation (the corrections), over the kept contacts:
 //              v_ij = (v_i - v_j) . n_ij + gamma_dot r_ij,x r_ij,y / |r_ij|
 //              i.e. [(v_i - v_j) + gamma_dot r_ij,y e_x] . n_ij with peculiar v: the streaming
 //              term turns them into the full relative velocity the dashpot needs (paper eq. 2),
@@ -26,7 +26,9 @@
 //
 // Threads run the tasks of one phase of the list at a time (VerletList::phases), so no two
 // threads add to the same grain and every grain receives its terms in one fixed order: the
-// forces are bit-identical for any thread count.
+// forces are bit-identical for any thread count. find_and_apply opens its own parallel region
+// (FIRE, the analysis, tests); the integrator runs a whole step in one region and calls the
+// `_in_team` variants from every thread of it.
 //
 // With `Observe`, per-grain shares of the stress sums are recorded: each contact's full term
 // goes to the lower index of its pair (the row that holds it), to be reduced in a fixed order
@@ -88,8 +90,8 @@ template <int D>
 class ContactSet {
  public:
   // The first force evaluation at new positions: finds the overlapping pairs of `list` (and
-  // keeps them for `apply`) and adds their forces. `strain_rate` is that of the step. Writes the
-  // contact forces / m into `acceleration` (overwritten, not added to).
+  // keeps them for `add_in_team`) and adds their forces. `strain_rate` is that of the step.
+  // Writes the contact forces / m into `acceleration` (overwritten, not added to).
   template <bool Observe, class Law>
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
                       const VerletList<D>& list, double strain_rate, const Law& law,
@@ -108,25 +110,12 @@ class ContactSet {
                                      nullptr);
   }
 
-  // Contact forces / m at the found contacts for the given (peculiar) velocities, written into
-  // `acceleration` (overwritten, not added to).
-  template <bool Observe, class Law>
-  void apply(const Particles<D>& particles, ConstArrays<D> velocity, const VerletList<D>& list,
-             double strain_rate, const Law& law, MutableArrays<D> acceleration,
-             GrainObservables* observables) const {
-    if constexpr (Observe) observables->resize_for_overwrite(particles.size());
-    for_each_task(list, particles.size(), acceleration, Observe ? observables : nullptr,
-                  [&](std::uint32_t task) {
-                    apply_task<Observe>(task, particles, velocity, list, strain_rate, law,
-                                        acceleration, observables);
-                  });
-  }
-
-  // The same two evaluations for a caller that runs the whole step in one parallel region
-  // (SllodLeapfrog): every thread of the team calls them, or one thread outside any region.
-  // They open no region of their own and add to `acceleration` (and to the observables'
-  // contact counts), which the caller has zeroed; the tasks run phase by phase as above, with a
-  // barrier after each phase. Call prepare() first, outside the region.
+  // The two evaluations for a caller that runs the whole step in one parallel region
+  // (SllodLeapfrog), the first and each further one: every thread of the team calls them, or
+  // one thread outside any region. They open no region of their own and add to `acceleration`
+  // (and to the observables' contact counts), which the caller has zeroed; the tasks run phase
+  // by phase as above, with a barrier after each phase. Call prepare() first, outside the
+  // region.
   void prepare(std::size_t grains, const VerletList<D>& list, GrainObservables* observables) {
     reserve(grains, list.pair_entries());
     if (observables != nullptr) observables->resize_for_overwrite(grains);

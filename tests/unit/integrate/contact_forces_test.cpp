@@ -303,6 +303,76 @@ TEST(OptimisedKernel, MatchesReferenceOnRandomPacking3D) {
   expect_optimised_matches_reference<3>(800);
 }
 
+// --- the correction pass (the step's further evaluations) against the reference ---------------
+
+// SllodLeapfrog evaluates the forces twice per step at the same positions: find_and_apply finds
+// the contacts, add_in_team reuses them with new velocities. On the random packing above, the
+// contacts are found with one set of velocities and the correction pass is run with another;
+// its forces and observables must match the reference kernel's for the second set to round-off,
+// outside any parallel region and inside a region of two threads, with the same bits.
+template <int D>
+void expect_correction_pass_matches_reference(std::int64_t grains) {
+  const auto law = contact::spring_dashpot(1.0, 1.0);
+  auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 11));
+  const double gamma = 0.3, rate = 0.37;
+  const auto boundary = constant_strain<D>(packing.box, gamma, rate);
+  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
+  testing::randomize_velocities(packing.particles, 0.1, 5);
+  list.build(packing.particles, boundary);
+  const Particles<D> first = packing.particles;
+  Particles<D> second = packing.particles;
+  testing::randomize_velocities(second, 0.1, 6);
+  const auto& p = packing.particles;
+  ContactSet<D> contacts;
+  auto correction = [&](int threads) {
+    return evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables* obs) {
+      std::array<std::vector<double>, D> scratch;
+      MutableArrays<D> first_acceleration;
+      for (int d = 0; d < D; ++d) {
+        scratch[d].assign(p.size(), 0.0);
+        first_acceleration[d] = scratch[d].data();
+      }
+      contacts.template find_and_apply<false>(p, const_views<D>(first.velocity), list, rate, law,
+                                              first_acceleration, nullptr);
+      contacts.prepare(p.size(), list, obs);
+      if (threads == 1) {
+        contacts.template add_in_team<true>(p, const_views<D>(second.velocity), list, rate, law,
+                                            acceleration, obs);
+      } else {
+#pragma omp parallel num_threads(threads)
+        contacts.template add_in_team<true>(p, const_views<D>(second.velocity), list, rate, law,
+                                            acceleration, obs);
+      }
+    });
+  };
+  const auto serial = correction(1);
+  const auto threaded = correction(2);
+  const auto slow = reference<D>(p, const_views<D>(second.velocity), boundary, rate, law);
+  const Comparison c =
+      compare<D>(serial, slow, pair_scales<D>(p, const_views<D>(second.velocity), list, rate, law));
+  EXPECT_GT(c.contacts, static_cast<std::uint64_t>(grains));
+  EXPECT_LT(c.force, kRelative);
+  EXPECT_LT(c.observables, kRelative);
+  EXPECT_EQ(c.contact_mismatches, 0u);
+  // The second velocities matter: with the first ones the dissipative shares differ.
+  const auto with_first = reference<D>(p, const_views<D>(first.velocity), boundary, rate, law);
+  EXPECT_GT(max_difference(with_first.observables.dissipative_xy, slow.observables.dissipative_xy),
+            1e-3);
+  for (int d = 0; d < D; ++d) {
+    EXPECT_EQ(0, std::memcmp(serial.acceleration[d].data(), threaded.acceleration[d].data(),
+                             p.size() * sizeof(double)));
+  }
+  EXPECT_EQ(serial.observables.elastic_xy, threaded.observables.elastic_xy);
+  EXPECT_EQ(serial.observables.contacts, threaded.observables.contacts);
+}
+
+TEST(OptimisedKernel, CorrectionPassMatchesReference2D) {
+  expect_correction_pass_matches_reference<2>(600);
+}
+TEST(OptimisedKernel, CorrectionPassMatchesReference3D) {
+  expect_correction_pass_matches_reference<3>(800);
+}
+
 // --- the neighbor list stays complete during an oscillatory shear run -------------------------
 
 // protocol::Simulation under the paper's protocol with gamma0 = 1, omega = 0.05, dt = 0.2
