@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   run_app
       ->add_option("--threads", run.threads,
                    "OpenMP threads (output is identical for any); default: OMP_NUM_THREADS, "
-                   "else every core, or one for a single sample under 10000 grains")
+                   "else every core, or one for a single sample under 3000 grains")
       ->check(CLI::Range(1, 4096));
   run_app->add_flag("--quiet", run.quiet, "No progress or messages on stderr");
   run_app->add_option("--resume", run.resume_dir,

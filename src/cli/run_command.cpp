@@ -70,13 +70,12 @@ io::Config resolve_config(const RunOptions& options) {
   return config;
 }
 
-// A single sample below this many grains runs on one thread unless told otherwise: with two,
-// the paper's N = 4000 in 3D ran at 0.8-0.95x of one thread in five of six whole runs on the
-// 2-core development machine (docs/performance.md: about 15 OpenMP regions and barriers per
-// step; with the later two-phase task layout 1.1-1.6x, still less than a second run on the
-// other core); from about 16,000 grains on, two threads are faster (1.2x at 16,000, 1.4x at
-// 32,000 and 64,000).
-constexpr std::int64_t kOneThreadBelowGrains = 10000;
+// A single sample below this many grains runs on one thread unless told otherwise. With one
+// OpenMP region per step (docs/performance.md), two threads on the 2-core development machine
+// ran the default job (3D, N = 4000) at 1.32x one thread and 2D N = 4000 at 1.18x; 3D N = 2000
+// broke even, N = 1000 ran at 0.78x and N = 500 at 0.62x (the step's barriers then outweigh
+// the work shared).
+constexpr std::int64_t kOneThreadBelowGrains = 3000;
 
 // --threads N if given; else OMP_NUM_THREADS if set; else all cores, or one for a single small
 // sample (an ensemble runs one sample per core). The output is the same bits for any choice.

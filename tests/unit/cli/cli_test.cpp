@@ -101,7 +101,7 @@ int threads_chosen(const std::string& environment, const std::string& arguments)
   return nlohmann::json::parse(read_file(dir / "summary.json"))["threads"].get<int>();
 }
 
-// Without --threads and OMP_NUM_THREADS a single sample under 10,000 grains runs on one thread
+// Without --threads and OMP_NUM_THREADS a single sample under 3000 grains runs on one thread
 // (two are slower there, docs/performance.md); either setting is obeyed.
 TEST(Cli, SmallSingleSampleDefaultsToOneThread) {
   EXPECT_EQ(threads_chosen("-u OMP_NUM_THREADS", ""), 1);
