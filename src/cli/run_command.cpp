@@ -74,7 +74,8 @@ io::Config resolve_config(const RunOptions& options) {
 // OpenMP region per step (docs/performance.md), two threads on the 2-core development machine
 // ran the default job (3D, N = 4000) at 1.32x one thread and 2D N = 4000 at 1.18x; 3D N = 2000
 // broke even, N = 1000 ran at 0.78x and N = 500 at 0.62x (the step's barriers then outweigh
-// the work shared).
+// the work shared). Measured on 2 cores only: on a host with many more, threads beyond a
+// phase's task count (four at N = 4000 in 3D) only wait at the barriers.
 constexpr std::int64_t kOneThreadBelowGrains = 3000;
 
 // --threads N if given; else OMP_NUM_THREADS if set; else all cores, or one for a single small

@@ -1,8 +1,9 @@
 // The pair loop, written once for every contact law (HOOMD-style evaluator + loop).
 //
 // A step's force evaluations share their positions, so the work is split in two:
-//   ContactSet::find_and_apply  the step's first evaluation: for each pair of the half list
-//              (see neighbor/verlet_list.hpp), r_ij = r_i - r_j - image shift; the pairs with
+//   ContactSet::find_task  the step's first evaluation (find_and_apply, find_and_add_in_team):
+//              for each pair of the half list (see neighbor/verlet_list.hpp),
+//              r_ij = r_i - r_j - image shift; the pairs with
 //              |r_ij| < sigma_ij are kept with n_ij = r_ij / |r_ij|, the overlap
 //              sigma_ij - |r_ij|, and their forces are added as in add_in_team.
 //   ContactSet::add_in_team  each further evaluation (the corrections), over the kept contacts:
@@ -17,7 +18,7 @@
 // paper's 3D packing) and needs no square root or division. Both passes add the forces with one
 // row loop (add_row_forces).
 //
-// find_and_apply works a task in three loops: the separations and the contact test of every
+// find_task works a task in three loops: the separations and the contact test of every
 // entry, each written to the next free contact slot without a branch; the square roots and
 // divisions of the task's contacts in one vectorised loop over contiguous slots (a scalar
 // square root and division cost about 3.4 ns together on the development machine, eight in a
@@ -407,8 +408,8 @@ class ContactSet {
   std::size_t capacity_ = 0;                         // slots allocated
   std::unique_ptr<std::uint32_t[]> partner_;         // per slot: j
   std::array<std::unique_ptr<double[]>, D> normal_;  // per slot: n_ij
-  std::unique_ptr<double[]> overlap_;  // per slot: sigma_ij - |r_ij| (within find_and_apply
-                                       // first |r_ij|^2, then |r_ij|)
+  std::unique_ptr<double[]> overlap_;  // per slot: sigma_ij - |r_ij| (within find_task first
+                                       // |r_ij|^2, then |r_ij|)
 };
 
 // Contact forces / m in one call (find_and_apply), for callers that evaluate once per

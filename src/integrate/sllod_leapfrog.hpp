@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -44,7 +45,9 @@ class SllodLeapfrog {
  public:
   // `corrections`: fixed-point updates of the dashpot velocity per step (see above).
   SllodLeapfrog(double dt, Law law, int corrections = 1)
-      : dt_(dt), law_(law), corrections_(corrections) {}
+      : dt_(dt), law_(law), corrections_(corrections) {
+    if (corrections < 0) throw std::invalid_argument("SllodLeapfrog: corrections must be >= 0");
+  }
 
   double dt() const { return dt_; }
   // The contacts of the last step, at its positions r_n (what the observables of step n saw).

@@ -305,8 +305,9 @@ TEST(OptimisedKernel, MatchesReferenceOnRandomPacking3D) {
 
 // --- the correction pass (the step's further evaluations) against the reference ---------------
 
-// SllodLeapfrog evaluates the forces twice per step at the same positions: find_and_apply finds
-// the contacts, add_in_team reuses them with new velocities. On the random packing above, the
+// SllodLeapfrog evaluates the forces twice per step at the same positions: the first evaluation
+// (find_task, through find_and_add_in_team there and find_and_apply here) finds the contacts,
+// add_in_team reuses them with new velocities. On the random packing above, the
 // contacts are found with one set of velocities and the correction pass is run with another;
 // its forces and observables must match the reference kernel's for the second set to round-off,
 // outside any parallel region and inside a region of two threads, with the same bits.
@@ -339,9 +340,15 @@ void expect_correction_pass_matches_reference(std::int64_t grains) {
         contacts.template add_in_team<true>(p, const_views<D>(second.velocity), list, rate, law,
                                             acceleration, obs);
       } else {
+        int team = 0;
 #pragma omp parallel num_threads(threads)
-        contacts.template add_in_team<true>(p, const_views<D>(second.velocity), list, rate, law,
-                                            acceleration, obs);
+        {
+#pragma omp single
+          team = omp_get_num_threads();
+          contacts.template add_in_team<true>(p, const_views<D>(second.velocity), list, rate, law,
+                                              acceleration, obs);
+        }
+        EXPECT_EQ(team, threads);  // the phases were shared, not run by a team of one
       }
     });
   };
@@ -362,7 +369,11 @@ void expect_correction_pass_matches_reference(std::int64_t grains) {
     EXPECT_EQ(0, std::memcmp(serial.acceleration[d].data(), threaded.acceleration[d].data(),
                              p.size() * sizeof(double)));
   }
-  EXPECT_EQ(serial.observables.elastic_xy, threaded.observables.elastic_xy);
+  for (const auto member : {&GrainObservables::elastic_xy, &GrainObservables::dissipative_xy,
+                            &GrainObservables::virial_trace, &GrainObservables::elastic_energy,
+                            &GrainObservables::overlap_ratio}) {
+    EXPECT_EQ(serial.observables.*member, threaded.observables.*member);
+  }
   EXPECT_EQ(serial.observables.contacts, threaded.observables.contacts);
 }
 
