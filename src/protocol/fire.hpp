@@ -4,9 +4,14 @@
 //
 // Minimises the elastic energy of the contact law at fixed box (no shear, dashpot inactive:
 // the force loop runs at rest, ContactSet::find_and_apply_at_rest, and reads no velocities).
-// Converged when every grain's net force is below `force_tolerance`. All global sums are
-// deterministic_sum, so the relaxed packing has the same bits for any thread count.
+// Converged when every grain's net force is below `force_tolerance`. All global sums use the
+// fixed blocks of deterministic_sum (core/deterministic_sum.hpp), so the relaxed packing has the
+// same bits for any thread count; the grain loops are fused so that an iteration makes three
+// passes over the grains after the forces (the sums over f, the kick with |v|^2, the mix and
+// drift).
 #pragma once
+
+#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -41,6 +46,32 @@ struct FireResult {
   bool converged = false;
 };
 
+// body(block, begin, end) for the fixed blocks of deterministic_sum (kSumBlock grains each),
+// shared among the threads, or as a plain loop on one thread, where an OpenMP region would cost
+// microseconds per call for nothing.
+template <class Body>
+void for_each_sum_block(std::size_t n, Body&& body) {
+  const std::size_t block_count = (n + kSumBlock - 1) / kSumBlock;
+  auto run = [&](std::size_t block) {
+    body(block, block * kSumBlock, std::min(n, (block + 1) * kSumBlock));
+  };
+  if (omp_get_max_threads() == 1 || omp_get_active_level() >= omp_get_max_active_levels()) {
+    for (std::size_t block = 0; block < block_count; ++block) run(block);
+    return;
+  }
+#pragma omp parallel for schedule(static)
+  for (std::size_t block = 0; block < block_count; ++block) run(block);
+}
+
+// The force loop in a function of its own: inlined into minimize_fire, gcc allocated its
+// registers worse (FIRE 10-25% slower on one thread, measured).
+template <int D, class Law>
+[[gnu::noinline]] void fire_forces(ContactSet<D>& contacts, const Particles<D>& particles,
+                                   const VerletList<D>& list, const Law& law,
+                                   MutableArrays<D> force) {
+  contacts.find_and_apply_at_rest(particles, list, law, force);
+}
+
 template <int D, class Law>
 FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary,
                          VerletList<D>& list, const Law& law, const FireOptions& options) {
@@ -48,7 +79,7 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
   for (int d = 0; d < D; ++d) {
     std::fill(particles.velocity[d].begin(), particles.velocity[d].end(), 0.0);
   }
-  std::vector<double> blocks;
+  std::vector<double> block_power, block_force, block_velocity, block_max;  // per sum block
   ContactSet<D> contacts;
   list.build(particles, boundary);
   double dt = options.dt_start;
@@ -59,29 +90,43 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
     if (list.needs_rebuild()) list.build(particles, boundary);
     MutableArrays<D> force;
     for (int d = 0; d < D; ++d) force[d] = particles.acceleration[d].data();
-    contacts.find_and_apply_at_rest(particles, list, law, force);
+    fire_forces(contacts, particles, list, law, force);
 
     auto& v = particles.velocity;
     auto& f = particles.acceleration;
-    double max_force_squared = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      double squared = 0.0;
-      for (int d = 0; d < D; ++d) squared += f[d][i] * f[d][i];
-      max_force_squared = std::max(max_force_squared, squared);
+    // One pass over the forces: the largest |f|^2, the power P = f . v and |f|^2 summed. The
+    // sums are those of deterministic_sum (fixed blocks, each in index order, then the blocks
+    // in order), written out here so that one pass serves all three.
+    const std::size_t block_count = (n + kSumBlock - 1) / kSumBlock;
+    block_power.resize(block_count);
+    block_force.resize(block_count);
+    block_velocity.resize(block_count);
+    block_max.resize(block_count);
+    for_each_sum_block(n, [&](std::size_t block, std::size_t begin, std::size_t end) {
+      double largest = 0.0, power = 0.0, force_squared = 0.0;
+      for (std::size_t i = begin; i < end; ++i) {
+        double squared = 0.0, p = 0.0;
+        for (int d = 0; d < D; ++d) squared += f[d][i] * f[d][i];
+        for (int d = 0; d < D; ++d) p += f[d][i] * v[d][i];
+        largest = std::max(largest, squared);
+        power += p;
+        force_squared += squared;
+      }
+      block_max[block] = largest;
+      block_power[block] = power;
+      block_force[block] = force_squared;
+    });
+    double max_force_squared = 0.0, power = 0.0, force_squared = 0.0;
+    for (std::size_t block = 0; block < block_count; ++block) {
+      max_force_squared = std::max(max_force_squared, block_max[block]);
+      power += block_power[block];
+      force_squared += block_force[block];
     }
     result.max_force = std::sqrt(max_force_squared) * particles.mass;
     if (result.max_force < options.force_tolerance) {
       result.converged = true;
       break;
     }
-    const double power = deterministic_sum(
-        n,
-        [&](std::size_t i) {
-          double p = 0.0;
-          for (int d = 0; d < D; ++d) p += f[d][i] * v[d][i];
-          return p;
-        },
-        blocks);
     if (power > 0.0) {
       if (++steps_since_reset > options.delay_steps) {
         dt = std::min(dt * options.dt_grow, options.dt_max);
@@ -101,34 +146,49 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
         }
       }
     }
-    // Semi-implicit Euler kick, then mix the velocity towards the force direction.
-    for (int d = 0; d < D; ++d) {
-      for (std::size_t i = 0; i < n; ++i) v[d][i] += dt * f[d][i];
+    // Semi-implicit Euler kick, then mix the velocity towards the force direction; |v|^2 of the
+    // kicked velocities summed in the same pass (the blocks of deterministic_sum). The scalars
+    // are captured by value, so that no store through a double* can be taken to change them.
+    for_each_sum_block(n, [&, dt](std::size_t block, std::size_t begin, std::size_t end) {
+      for (int d = 0; d < D; ++d) {
+        double* __restrict velocity = v[d].data();
+        const double* __restrict force_d = f[d].data();
+        for (std::size_t i = begin; i < end; ++i) velocity[i] += dt * force_d[i];
+      }
+      double velocity_squared = 0.0;
+      for (std::size_t i = begin; i < end; ++i) {
+        double squared = 0.0;
+        for (int d = 0; d < D; ++d) squared += v[d][i] * v[d][i];
+        velocity_squared += squared;
+      }
+      block_velocity[block] = velocity_squared;
+    });
+    double velocity_squared = 0.0;
+    for (std::size_t block = 0; block < block_count; ++block) {
+      velocity_squared += block_velocity[block];
     }
-    auto squared_norm = [&](const std::array<std::vector<double>, D>& field) {
-      return deterministic_sum(
-          n,
-          [&](std::size_t i) {
-            double s = 0.0;
-            for (int d = 0; d < D; ++d) s += field[d][i] * field[d][i];
-            return s;
-          },
-          blocks);
-    };
-    const double velocity_norm = std::sqrt(squared_norm(v));
-    const double force_norm = std::sqrt(squared_norm(f));
+    const double velocity_norm = std::sqrt(velocity_squared);
+    const double force_norm = std::sqrt(force_squared);
     const double mix = force_norm > 0.0 ? alpha * velocity_norm / force_norm : 0.0;
     auto& displacement = list.displacement_arrays();
+    for_each_sum_block(n,
+                       [&, dt, alpha, mix](std::size_t block, std::size_t begin, std::size_t end) {
+                         double largest = 0.0;
+                         for (std::size_t i = begin; i < end; ++i) {
+                           double squared = 0.0;
+                           for (int d = 0; d < D; ++d) {
+                             v[d][i] = (1.0 - alpha) * v[d][i] + mix * f[d][i];
+                             particles.position[d][i] += dt * v[d][i];
+                             displacement[d][i] += dt * v[d][i];
+                             squared += displacement[d][i] * displacement[d][i];
+                           }
+                           largest = std::max(largest, squared);
+                         }
+                         block_max[block] = largest;
+                       });
     double max_displacement_squared = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      double squared = 0.0;
-      for (int d = 0; d < D; ++d) {
-        v[d][i] = (1.0 - alpha) * v[d][i] + mix * f[d][i];
-        particles.position[d][i] += dt * v[d][i];
-        displacement[d][i] += dt * v[d][i];
-        squared += displacement[d][i] * displacement[d][i];
-      }
-      max_displacement_squared = std::max(max_displacement_squared, squared);
+    for (std::size_t block = 0; block < block_count; ++block) {
+      max_displacement_squared = std::max(max_displacement_squared, block_max[block]);
     }
     list.set_max_displacement(std::sqrt(max_displacement_squared));
   }
