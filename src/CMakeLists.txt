@@ -2,7 +2,7 @@
 add_library(granrheo_core INTERFACE)
 add_library(granrheo::core ALIAS granrheo_core)
 target_include_directories(granrheo_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(granrheo_core INTERFACE granrheo_warnings)
+target_link_libraries(granrheo_core INTERFACE granrheo_warnings OpenMP::OpenMP_CXX)
 
 add_library(granrheo_space INTERFACE)
 add_library(granrheo::space ALIAS granrheo_space)

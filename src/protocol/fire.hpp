@@ -11,8 +11,6 @@
 // drift).
 #pragma once
 
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -45,23 +43,6 @@ struct FireResult {
   double max_force = 0.0;
   bool converged = false;
 };
-
-// body(block, begin, end) for the fixed blocks of deterministic_sum (kSumBlock grains each),
-// shared among the threads, or as a plain loop on one thread, where an OpenMP region would cost
-// microseconds per call for nothing.
-template <class Body>
-void for_each_sum_block(std::size_t n, Body&& body) {
-  const std::size_t block_count = (n + kSumBlock - 1) / kSumBlock;
-  auto run = [&](std::size_t block) {
-    body(block, block * kSumBlock, std::min(n, (block + 1) * kSumBlock));
-  };
-  if (omp_get_max_threads() == 1 || omp_get_active_level() >= omp_get_max_active_levels()) {
-    for (std::size_t block = 0; block < block_count; ++block) run(block);
-    return;
-  }
-#pragma omp parallel for schedule(static)
-  for (std::size_t block = 0; block < block_count; ++block) run(block);
-}
 
 // The force loop in a function of its own: inlined into minimize_fire, gcc allocated its
 // registers worse (FIRE 10-25% slower on one thread, measured).
