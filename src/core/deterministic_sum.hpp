@@ -5,11 +5,11 @@
 // summed in index order, and the block sums are added in block order.
 #pragma once
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cstddef>
 #include <vector>
+
+#include "core/threads.hpp"
 
 namespace granrheo {
 
@@ -25,7 +25,7 @@ void for_each_sum_block(std::size_t n, Body&& body) {
   auto run = [&](std::size_t block) {
     body(block, block * kSumBlock, std::min(n, (block + 1) * kSumBlock));
   };
-  if (omp_get_max_threads() == 1 || omp_get_active_level() >= omp_get_max_active_levels()) {
+  if (!threads_available()) {
     for (std::size_t block = 0; block < block_count; ++block) run(block);
     return;
   }

@@ -48,6 +48,7 @@
 
 #include "contact/normal_contact.hpp"
 #include "core/particles.hpp"
+#include "core/threads.hpp"
 #include "neighbor/verlet_list.hpp"
 
 namespace granrheo {
@@ -361,7 +362,7 @@ class ContactSet {
       if (observables != nullptr) observables->contacts[i] = 0;
     };
     // One thread: one in all, or a nested region (an ensemble's sample), which runs inactive.
-    if (omp_get_max_threads() == 1 || omp_get_active_level() >= omp_get_max_active_levels()) {
+    if (!threads_available()) {
       for (std::size_t i = 0; i < n; ++i) zero(i);
       for (const std::vector<std::uint32_t>& phase : list.phases()) {
         for (const std::uint32_t task : phase) body(task);

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "core/threads.hpp"
 #include "core/time.hpp"
 #include "integrate/contact_forces.hpp"
 #include "neighbor/verlet_list.hpp"
@@ -75,7 +76,7 @@ class SllodLeapfrog {
     // (4-5 us each on the development machine). One thread runs the same loops without a
     // region; inside another region (an ensemble's sample) a team of one keeps the loops from
     // binding to the outer team.
-    if (omp_get_max_threads() > 1 && omp_get_active_level() < omp_get_max_active_levels()) {
+    if (threads_available()) {
 #pragma omp parallel
       step_in_team(context);
     } else if (omp_get_level() > 0) {
