@@ -12,7 +12,7 @@
 //                                   MinTime 3 s (about one cycle): the rebuild rate depends on
 //                                   where in the cycle the steps lie.
 //   BM_<System>ObservedStep         the same step with the observables of an output row
-//                                   (step_observed: stress shares, contacts), from t = 0.
+//                                   (step_observed: stress sums, contacts), from t = 0.
 //   BM_<System>StepAtRest           the step in a fixed periodic box on the packing at rest:
 //                                   everything but neighbor rebuilds (builds_per_1000_steps = 0).
 //   BM_<System>ContactForces        one force evaluation alone (compute_contact_forces with a
@@ -120,8 +120,7 @@ void BM_ContactForces(benchmark::State& state, double phi) {
     velocity[d] = grains.velocity[d].data();
     acceleration[d] = grains.acceleration[d].data();
   }
-  GrainObservables observables;
-  observables.resize(grains.size());
+  StepObservables observables;
   ContactSet<D> contacts;  // the caller's scratch, kept between calls as the integrator keeps it
   const double strain_rate = simulation.boundary.strain_rate();
   for (auto _ : state) {

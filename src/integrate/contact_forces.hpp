@@ -31,9 +31,9 @@
 // (FIRE, the analysis, tests); the integrator runs a whole step in one region and calls the
 // `_in_team` variants from every thread of it.
 //
-// With `Observe`, per-grain shares of the stress sums are recorded: each contact's full term
-// goes to the lower index of its pair (the row that holds it), to be reduced in a fixed order
-// by observe/stress.hpp.
+// With `Observe`, each task's sums of the stress terms are recorded (StepObservables): each
+// contact's whole term, once, in the order of the task's rows, to be added up in task order by
+// observe/stress.hpp.
 #pragma once
 
 #include <omp.h>
@@ -53,33 +53,44 @@
 
 namespace granrheo {
 
-// Per-grain shares of the contact sums of paper eq. (7), filled on output steps.
-struct GrainObservables {
-  std::vector<double> elastic_xy;       // sum over the grain's rows: r_ij,x f_el_ij,y
-  std::vector<double> dissipative_xy;   // sum over the grain's rows: r_ij,x f_dis_ij,y
-  std::vector<double> virial_trace;     // sum over the grain's rows: r_ij . f_ij (el + dis)
-  std::vector<double> elastic_energy;   // sum over the grain's rows: U(overlap)
-  std::vector<double> kinetic_xy;       // m v_x v_y (full-step peculiar velocity)
-  std::vector<double> kinetic_trace;    // m |v|^2
-  std::vector<std::uint32_t> contacts;  // number of overlapping neighbors (both sides)
-  std::vector<double> overlap_ratio;    // largest overlap / smaller diameter of its rows
+// Sums of the contact terms of paper eq. (7) over a group of pairs, each pair once.
+struct ContactSums {
+  double elastic_xy = 0.0;         // sum r_ij,x f_el_ij,y
+  double dissipative_xy = 0.0;     // sum r_ij,x f_dis_ij,y
+  double virial_trace = 0.0;       // sum r_ij . f_ij (el + dis)
+  double elastic_energy = 0.0;     // sum U(overlap)
+  double max_overlap_ratio = 0.0;  // largest overlap / smaller diameter of its pair
+  std::uint64_t contacts = 0;      // pairs in contact
 
-  // Sizes the arrays without clearing them: for a loop that stores every grain's entry.
-  void resize_for_overwrite(std::size_t n) {
-    for (auto* values : {&elastic_xy, &dissipative_xy, &virial_trace, &elastic_energy, &kinetic_xy,
-                         &kinetic_trace, &overlap_ratio}) {
-      values->resize(n);
-    }
-    contacts.resize(n);
+  void add(const ContactSums& other) {
+    elastic_xy += other.elastic_xy;
+    dissipative_xy += other.dissipative_xy;
+    virial_trace += other.virial_trace;
+    elastic_energy += other.elastic_energy;
+    max_overlap_ratio = std::max(max_overlap_ratio, other.max_overlap_ratio);
+    contacts += other.contacts;
   }
+};
 
-  void resize(std::size_t n) {
-    for (auto* values : {&elastic_xy, &dissipative_xy, &virial_trace, &elastic_energy, &kinetic_xy,
-                         &kinetic_trace, &overlap_ratio}) {
-      values->assign(n, 0.0);
-    }
-    contacts.assign(n, 0);
+// Sums of the kinetic terms over a block of grains, at the full-step peculiar velocity.
+struct KineticSums {
+  double xy = 0.0;     // sum m v_x v_y
+  double trace = 0.0;  // sum m |v|^2
+
+  void add(const KineticSums& other) {
+    xy += other.xy;
+    trace += other.trace;
   }
+};
+
+// What an output step records, in parts whose boundaries do not depend on the thread count: the
+// contact sums of each task of the neighbor list (its rows in order, filled by ContactSet) and
+// the kinetic sums of fixed blocks of grains (filled by the integrator). observe/stress.hpp adds
+// the parts in order, so the result has the same bits for any thread count. A few parts per
+// task or block instead of shares per grain: an output step needs no per-grain arrays.
+struct StepObservables {
+  std::vector<ContactSums> contact_parts;
+  std::vector<KineticSums> kinetic_parts;
 };
 
 // Raw per-dimension arrays (std::type_identity keeps them out of template deduction).
@@ -97,7 +108,7 @@ class ContactSet {
   template <bool Observe, class Law>
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
                       const VerletList<D>& list, double strain_rate, const Law& law,
-                      MutableArrays<D> acceleration, GrainObservables* observables) {
+                      MutableArrays<D> acceleration, StepObservables* observables) {
     find_and_apply_impl<Observe, false>(particles, velocity, list, strain_rate, law, acceleration,
                                         observables);
   }
@@ -114,19 +125,19 @@ class ContactSet {
 
   // The two evaluations for a caller that runs the whole step in one parallel region
   // (SllodLeapfrog), the first and each further one: every thread of the team calls them, or
-  // one thread outside any region. They open no region of their own and add to `acceleration`
-  // (and to the observables' contact counts), which the caller has zeroed; the tasks run phase
-  // by phase as above, with a barrier after each phase. Call prepare() first, outside the
+  // one thread outside any region. They open no region of their own and add to `acceleration`,
+  // which the caller has zeroed (the observables' contact parts are overwritten); the tasks run
+  // phase by phase as above, with a barrier after each phase. Call prepare() first, outside the
   // region.
-  void prepare(std::size_t grains, const VerletList<D>& list, GrainObservables* observables) {
+  void prepare(std::size_t grains, const VerletList<D>& list, StepObservables* observables) {
     reserve(grains, list.pair_entries());
-    if (observables != nullptr) observables->resize_for_overwrite(grains);
+    if (observables != nullptr) observables->contact_parts.resize(list.task_begin().size() - 1);
   }
 
   template <bool Observe, class Law>
   void find_and_add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
                             const VerletList<D>& list, double strain_rate, const Law& law,
-                            MutableArrays<D> acceleration, GrainObservables* observables) {
+                            MutableArrays<D> acceleration, StepObservables* observables) {
     run_phases_in_team(list, [&](std::uint32_t task) {
       find_task<Observe, false>(task, particles, velocity, list, strain_rate, law, acceleration,
                                 observables);
@@ -136,7 +147,7 @@ class ContactSet {
   template <bool Observe, class Law>
   void add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
                    const VerletList<D>& list, double strain_rate, const Law& law,
-                   MutableArrays<D> acceleration, GrainObservables* observables) const {
+                   MutableArrays<D> acceleration, StepObservables* observables) const {
     run_phases_in_team(list, [&](std::uint32_t task) {
       apply_task<Observe>(task, particles, velocity, list, strain_rate, law, acceleration,
                           observables);
@@ -168,20 +179,19 @@ class ContactSet {
   template <bool Observe, bool AtRest, class Law>
   void find_and_apply_impl(const Particles<D>& particles, ConstArrays<D> velocity,
                            const VerletList<D>& list, double strain_rate, const Law& law,
-                           MutableArrays<D> acceleration, GrainObservables* observables) {
+                           MutableArrays<D> acceleration, StepObservables* observables) {
     prepare(particles.size(), list, Observe ? observables : nullptr);
-    for_each_task(list, particles.size(), acceleration, Observe ? observables : nullptr,
-                  [&](std::uint32_t task) {
-                    find_task<Observe, AtRest>(task, particles, velocity, list, strain_rate, law,
-                                               acceleration, observables);
-                  });
+    for_each_task(list, particles.size(), acceleration, [&](std::uint32_t task) {
+      find_task<Observe, AtRest>(task, particles, velocity, list, strain_rate, law, acceleration,
+                                 observables);
+    });
   }
 
   // One task of the first evaluation: finds its rows' contacts and adds their forces.
   template <bool Observe, bool AtRest, class Law>
   void find_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
                  const VerletList<D>& list, double strain_rate, const Law& law,
-                 MutableArrays<D> acceleration, GrainObservables* observables) {
+                 MutableArrays<D> acceleration, StepObservables* observables) {
     const auto& tasks = list.task_begin();
     const std::uint32_t* __restrict row = list.offsets().data();
     const std::uint32_t* __restrict neighbor = list.neighbors().data();
@@ -236,18 +246,19 @@ class ContactSet {
       overlap[c] = distance;
     }
     // 3. The forces; the overlap sigma_ij - |r_ij| replaces |r_ij| in its slot.
+    ContactSums sums;
     for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
       add_row_forces<Observe, true, AtRest>(i, partner, unit_vectors, overlap, radius, velocity,
-                                            strain_rate, law, inverse_mass, acceleration,
-                                            observables);
+                                            strain_rate, law, inverse_mass, acceleration, sums);
     }
+    if constexpr (Observe) observables->contact_parts[task] = sums;
   }
 
   // One task of a further evaluation, over the contacts its rows found.
   template <bool Observe, class Law>
   void apply_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
                   const VerletList<D>& list, double strain_rate, const Law& law,
-                  MutableArrays<D> acceleration, GrainObservables* observables) const {
+                  MutableArrays<D> acceleration, StepObservables* observables) const {
     const auto& tasks = list.task_begin();
     const double inverse_mass = 1.0 / particles.mass;
     const std::uint32_t* __restrict partner = partner_.get();
@@ -255,29 +266,30 @@ class ContactSet {
     ConstArrays<D> normal;
     for (int d = 0; d < D; ++d) normal[d] = normal_[d].get();
     const double* radius = particles.radius.data();
+    ContactSums sums;
     for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
       add_row_forces<Observe, false, false>(i, partner, normal, overlap, radius, velocity,
-                                            strain_rate, law, inverse_mass, acceleration,
-                                            observables);
+                                            strain_rate, law, inverse_mass, acceleration, sums);
     }
+    if constexpr (Observe) observables->contact_parts[task] = sums;
   }
 
   // The forces of row i's contacts (slots row_begin_[i] .. row_end_[i]): added to j one by one,
   // to i as one sum at the end of the row. FromDistance: the overlap slots hold |r_ij| (the
   // first evaluation), which this replaces by the overlap sigma_ij - |r_ij|. AtRest: zero
-  // velocities, not read.
+  // velocities, not read. Observe: the row's stress terms are added to `sums` at its end (summed
+  // in a local first, which stays in registers: `sums` could alias the acceleration arrays).
   template <bool Observe, bool FromDistance, bool AtRest, class Law, class Overlaps>
   void add_row_forces(std::uint32_t i, const std::uint32_t* __restrict partner,
                       ConstArrays<D> normal, Overlaps overlap, const double* __restrict radius,
                       ConstArrays<D> velocity, double strain_rate, const Law& law,
-                      double inverse_mass, MutableArrays<D> acceleration,
-                      GrainObservables* observables) const {
+                      double inverse_mass, MutableArrays<D> acceleration, ContactSums& sums) const {
     std::array<double, D> own_velocity{}, force{};
     if constexpr (!AtRest) {
       for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
     }
     const double own_radius = radius[i];
-    RowSums sums;
+    ContactSums row_sums;
     for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
       const std::uint32_t j = partner[c];
       std::array<double, D> unit;
@@ -305,13 +317,14 @@ class ContactSet {
         force[d] += magnitude * unit[d];
         acceleration[d][j] -= magnitude * unit[d];
       }
-      if constexpr (Observe) {
-        sums.add(law, f, pair_overlap, distance, unit, own_radius, radius[j]);
-        ++observables->contacts[j];
-      }
+      if constexpr (Observe)
+        add_stress_terms(law, f, pair_overlap, distance, unit, own_radius, radius[j], row_sums);
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
-    if constexpr (Observe) sums.store(*observables, i, row_end_[i] - row_begin_[i]);
+    if constexpr (Observe) {
+      row_sums.contacts = row_end_[i] - row_begin_[i];
+      sums.add(row_sums);
+    }
   }
 
   // gamma_dot r_x r_y / |r| = gamma_dot |r| n_x n_y, the normal part of the streaming velocity
@@ -322,44 +335,30 @@ class ContactSet {
     return strain_rate * (contact_distance - overlap) * unit[0] * unit[1];
   }
 
-  // One row's shares of the stress sums (paper eq. 7): each contact's whole term.
-  struct RowSums {
-    double elastic_xy = 0.0, dissipative_xy = 0.0, virial = 0.0, energy = 0.0;
-    double overlap_ratio = 0.0;
+  // One contact's terms of the stress sums (paper eq. 7).
+  template <class Law>
+  static void add_stress_terms(const Law& law, const contact::NormalForce& f, double overlap,
+                               double distance, const std::array<double, D>& unit, double radius_i,
+                               double radius_j, ContactSums& sums) {
+    // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial.
+    const double shear_factor = distance * unit[0] * unit[1];
+    sums.elastic_xy += shear_factor * f.elastic;
+    sums.dissipative_xy += shear_factor * f.dissipative;
+    sums.virial_trace += (f.elastic + f.dissipative) * distance;
+    sums.elastic_energy += law.energy(overlap);
+    sums.max_overlap_ratio =
+        std::max(sums.max_overlap_ratio, overlap / (2.0 * std::min(radius_i, radius_j)));
+  }
 
-    template <class Law>
-    void add(const Law& law, const contact::NormalForce& f, double overlap, double distance,
-             const std::array<double, D>& unit, double radius_i, double radius_j) {
-      // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial.
-      const double shear_factor = distance * unit[0] * unit[1];
-      elastic_xy += shear_factor * f.elastic;
-      dissipative_xy += shear_factor * f.dissipative;
-      virial += (f.elastic + f.dissipative) * distance;
-      energy += law.energy(overlap);
-      overlap_ratio = std::max(overlap_ratio, overlap / (2.0 * std::min(radius_i, radius_j)));
-    }
-
-    void store(GrainObservables& observables, std::size_t i, std::uint32_t row_contacts) const {
-      observables.elastic_xy[i] = elastic_xy;
-      observables.dissipative_xy[i] = dissipative_xy;
-      observables.virial_trace[i] = virial;
-      observables.elastic_energy[i] = energy;
-      observables.overlap_ratio[i] = overlap_ratio;
-      observables.contacts[i] += row_contacts;
-    }
-  };
-
-  // Zeroes `values` (and the contact counts, the only observables the loops add to; the others
-  // are stored per row), then runs body(task) for every task of `list`, phase after phase. With
+  // Zeroes `values`, then runs body(task) for every task of `list`, phase after phase. With
   // several threads the zeroing and the tasks of each phase are shared statically; with one, a
   // plain loop runs the same tasks in the same order (an OpenMP region and its barriers cost
   // microseconds even for a team of one).
   template <class TaskBody>
   static void for_each_task(const VerletList<D>& list, std::size_t n, MutableArrays<D> values,
-                            GrainObservables* observables, TaskBody&& body) {
+                            TaskBody&& body) {
     auto zero = [&](std::size_t i) {
       for (int d = 0; d < D; ++d) values[d][i] = 0.0;
-      if (observables != nullptr) observables->contacts[i] = 0;
     };
     // One thread: one in all, or a nested region (an ensemble's sample), which runs inactive.
     if (!threads_available()) {
@@ -418,7 +417,7 @@ class ContactSet {
 template <bool Observe, int D, class Law>
 void compute_contact_forces(const Particles<D>& particles, ConstArrays<D> velocity,
                             const VerletList<D>& list, double strain_rate, const Law& law,
-                            MutableArrays<D> acceleration, GrainObservables* observables,
+                            MutableArrays<D> acceleration, StepObservables* observables,
                             ContactSet<D>& contacts) {
   contacts.template find_and_apply<Observe>(particles, velocity, list, strain_rate, law,
                                             acceleration, observables);
@@ -427,7 +426,7 @@ void compute_contact_forces(const Particles<D>& particles, ConstArrays<D> veloci
 template <bool Observe, int D, class Law>
 void compute_contact_forces(const Particles<D>& particles, ConstArrays<D> velocity,
                             const VerletList<D>& list, double strain_rate, const Law& law,
-                            MutableArrays<D> acceleration, GrainObservables* observables) {
+                            MutableArrays<D> acceleration, StepObservables* observables) {
   ContactSet<D> contacts;
   compute_contact_forces<Observe>(particles, velocity, list, strain_rate, law, acceleration,
                                   observables, contacts);

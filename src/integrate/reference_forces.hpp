@@ -19,14 +19,12 @@
 //   f_el     = law.elastic part = k overlap               (paper eq. 1, positive = repulsive)
 //   f_dis    = law.damping part = -eta v_ij               (paper eq. 2)
 //   force on i += (f_el + f_dis) n_ij,  acceleration_i = force_i / m
-// and, when `observables` is given (paper eq. 7; each pair's term to the lower index i < j, the
-// row of the half list that holds the pair):
-//   elastic_xy_i     += r_ij,x f_el n_ij,y          dissipative_xy_i += r_ij,x f_dis n_ij,y
-//   virial_trace_i   += (f_el + f_dis) |r_ij|       elastic_energy_i += U(overlap)
-//   overlap_ratio_i = max overlap / min(2R)         (all for j > i)
-//   contacts_i       += 1                           (for every j: both grains count a contact)
-// The kinetic entries of `observables` are not touched (the integrator fills them), and the
-// observables must already be sized to the number of grains, as for compute_contact_forces.
+// and, when `observables` is given, the sums of paper eq. (7) over the pairs, each once (i < j),
+// as its one contact part:
+//   elastic_xy   += r_ij,x f_el n_ij,y              dissipative_xy += r_ij,x f_dis n_ij,y
+//   virial_trace += (f_el + f_dis) |r_ij|           elastic_energy += U(overlap)
+//   max_overlap_ratio = max overlap / min(2R)       contacts += 1
+// The kinetic parts of `observables` are not touched (the integrator fills them).
 //
 // The minimum image returned by LeesEdwards::minimum_image is the shortest image whenever
 // |r_ij| < min(L) / 2; the box check below guarantees that for every pair in contact, so each
@@ -36,7 +34,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <stdexcept>
 
 #include "contact/normal_contact.hpp"
@@ -50,7 +47,7 @@ namespace granrheo {
 template <int D, class Law>
 void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velocity,
                               const LeesEdwards<D>& boundary, double strain_rate, const Law& law,
-                              MutableArrays<D> acceleration, GrainObservables* observables) {
+                              MutableArrays<D> acceleration, StepObservables* observables) {
   const std::size_t n = particles.size();
   const double max_contact_distance = 2.0 * particles.max_radius();
   for (int d = 0; d < D; ++d) {
@@ -60,15 +57,9 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
           "distance, so a pair could touch through two images");
     }
   }
-  if (observables != nullptr && observables->contacts.size() != n) {
-    throw std::invalid_argument("reference_contact_forces: observables not sized to the grains");
-  }
-
+  ContactSums sums;
   for (std::size_t i = 0; i < n; ++i) {
     Vec<D> force{};
-    double elastic_xy = 0.0, dissipative_xy = 0.0, virial = 0.0, energy = 0.0;
-    double overlap_ratio = 0.0;
-    std::uint32_t contacts = 0;
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
       Vec<D> raw;
@@ -90,29 +81,20 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
       const contact::NormalForce f = law.evaluate(overlap, normal_velocity);  // eqs. 1-2
       for (int d = 0; d < D; ++d) force[d] += (f.elastic + f.dissipative) * normal[d];
 
-      if (observables != nullptr) {
-        ++contacts;
-        if (j > i) {
-          // paper eq. (7): r_ij,x f_ij,y, the whole pair to its lower index
-          elastic_xy += r[0] * f.elastic * normal[1];
-          dissipative_xy += r[0] * f.dissipative * normal[1];
-          virial += (f.elastic + f.dissipative) * distance;
-          energy += law.energy(overlap);
-          const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
-          overlap_ratio = std::max(overlap_ratio, overlap / smaller_diameter);
-        }
+      if (j > i) {
+        // paper eq. (7): r_ij,x f_ij,y, each pair once
+        sums.elastic_xy += r[0] * f.elastic * normal[1];
+        sums.dissipative_xy += r[0] * f.dissipative * normal[1];
+        sums.virial_trace += (f.elastic + f.dissipative) * distance;
+        sums.elastic_energy += law.energy(overlap);
+        const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
+        sums.max_overlap_ratio = std::max(sums.max_overlap_ratio, overlap / smaller_diameter);
+        ++sums.contacts;
       }
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] = force[d] / particles.mass;
-    if (observables != nullptr) {
-      observables->elastic_xy[i] = elastic_xy;
-      observables->dissipative_xy[i] = dissipative_xy;
-      observables->virial_trace[i] = virial;
-      observables->elastic_energy[i] = energy;
-      observables->overlap_ratio[i] = overlap_ratio;
-      observables->contacts[i] = contacts;
-    }
   }
+  if (observables != nullptr) observables->contact_parts.assign(1, sums);
 }
 
 }  // namespace granrheo

@@ -55,10 +55,10 @@ class SllodLeapfrog {
   const ContactSet<D>& contacts() const { return contacts_; }
   const Law& law() const { return law_; }
 
-  // Advances from step n to n + 1. With `observables`, the per-grain stress shares at t_n are
+  // Advances from step n to n + 1. With `observables`, the parts of the stress sums at t_n are
   // recorded (the forces of step 2 and the full-step velocity v_n = v_{n-1/2} + dt/2 a_n).
   void step(Particles<D>& particles, LeesEdwards<D>& boundary, VerletList<D>& list, Step n,
-            GrainObservables* observables = nullptr) {
+            StepObservables* observables = nullptr) {
     const std::size_t count = particles.size();
     const double t = time_at(n, dt_);
     boundary.set_time(t);
@@ -66,6 +66,7 @@ class SllodLeapfrog {
     list.update_images(boundary);
     for (int d = 0; d < D; ++d) predicted_[d].resize(count);
     contacts_.prepare(count, list, observables);
+    if (observables != nullptr) observables->kinetic_parts.resize(kinetic_blocks(count));
     thread_max_displacement_squared_.assign(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
 
     const StepContext context{particles, list, boundary.strain_rate(),
@@ -97,7 +98,7 @@ class SllodLeapfrog {
     VerletList<D>& list;
     double strain_rate;
     double strain_increment;  // gamma_{n+1} - gamma_n
-    GrainObservables* observables;
+    StepObservables* observables;
   };
 
   // The body of step(), run by every thread of the team. Each grain loop is fused with its
@@ -108,7 +109,7 @@ class SllodLeapfrog {
     const std::size_t count = particles.size();
     const double half_dt = 0.5 * dt_;
     const double strain_rate = context.strain_rate;
-    GrainObservables* observables = context.observables;
+    StepObservables* observables = context.observables;
     ConstArrays<D> predicted;
     MutableArrays<D> acceleration;
     for (int d = 0; d < D; ++d) {
@@ -120,14 +121,12 @@ class SllodLeapfrog {
 
     // 1. predicted full-step velocity from the previous acceleration, which is then zeroed
     //    for the evaluation's sums.
-    const bool first_observes = observables != nullptr && corrections_ == 0;
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < count; ++i) {
       for (int d = 0; d < D; ++d) {
         predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
         particles.acceleration[d][i] = 0.0;
       }
-      if (first_observes) observables->contacts[i] = 0;
     }
     // 2. the evaluations: the first finds the contacts at r_n; `corrections_` fixed-point
     //    updates v*_n = v_{n-1/2} + (dt/2) a_n follow, each with the SLLOD term of the one
@@ -137,7 +136,6 @@ class SllodLeapfrog {
       evaluate_in_team(particles, predicted, context.list, strain_rate, pass == 0,
                        last ? observables : nullptr, acceleration);
       if (last) break;
-      const bool next_observes = observables != nullptr && pass + 1 == corrections_;
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < count; ++i) {
         ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4): the SLLOD term -gamma_dot p_y
@@ -145,31 +143,37 @@ class SllodLeapfrog {
           predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
           particles.acceleration[d][i] = 0.0;
         }
-        if (next_observes) observables->contacts[i] = 0;
       }
     }
 
-    // 3-4. the SLLOD term of the last evaluation, the kinetic shares at v_n, then kick and
-    //      drift, tracking the non-affine displacement for the neighbor list
+    // 3-4. the SLLOD term of the last evaluation, the kinetic terms at v_n, then kick and
+    //      drift, tracking the non-affine displacement for the neighbor list. The grains go in
+    //      fixed blocks, which hold the kinetic sums of an output step.
     auto& displacement = context.list.displacement_arrays();
     const double strain_increment = context.strain_increment;
     double max_displacement_squared = 0.0;
+    const std::size_t blocks = kinetic_blocks(count);
 #pragma omp for schedule(static) nowait
-    for (std::size_t i = 0; i < count; ++i) {
-      ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4)
-      if (observables != nullptr) record_kinetic(particles, *observables, i);
-      double displacement_squared = 0.0;
-      for (int d = 0; d < D; ++d) {
-        const double v = particles.velocity[d][i] + dt_ * particles.acceleration[d][i];
-        particles.velocity[d][i] = v;
-        displacement[d][i] += dt_ * v;
-        displacement_squared += displacement[d][i] * displacement[d][i];
+    for (std::size_t block = 0; block < blocks; ++block) {
+      KineticSums kinetic;
+      const std::size_t end = std::min(count, (block + 1) * kKineticBlock);
+      for (std::size_t i = block * kKineticBlock; i < end; ++i) {
+        ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4)
+        if (observables != nullptr) add_kinetic(particles, i, kinetic);
+        double displacement_squared = 0.0;
+        for (int d = 0; d < D; ++d) {
+          const double v = particles.velocity[d][i] + dt_ * particles.acceleration[d][i];
+          particles.velocity[d][i] = v;
+          displacement[d][i] += dt_ * v;
+          displacement_squared += displacement[d][i] * displacement[d][i];
+        }
+        // paper eq. (3): streaming along x with the local y (at the midpoint of the step)
+        const double y_mid = particles.position[1][i] + half_dt * particles.velocity[1][i];
+        for (int d = 0; d < D; ++d) particles.position[d][i] += dt_ * particles.velocity[d][i];
+        particles.position[0][i] += strain_increment * y_mid;
+        max_displacement_squared = std::max(max_displacement_squared, displacement_squared);
       }
-      // paper eq. (3): streaming along x with the local y (at the midpoint of the step)
-      const double y_mid = particles.position[1][i] + half_dt * particles.velocity[1][i];
-      for (int d = 0; d < D; ++d) particles.position[d][i] += dt_ * particles.velocity[d][i];
-      particles.position[0][i] += strain_increment * y_mid;
-      max_displacement_squared = std::max(max_displacement_squared, displacement_squared);
+      if (observables != nullptr) observables->kinetic_parts[block] = kinetic;
     }
     // A maximum is the same in any order: each thread's, combined after the region.
     thread_max_displacement_squared_[static_cast<std::size_t>(omp_get_thread_num())] =
@@ -181,7 +185,7 @@ class SllodLeapfrog {
   // their geometry, the corrections reuse them.
   void evaluate_in_team(const Particles<D>& particles, ConstArrays<D> predicted,
                         const VerletList<D>& list, double strain_rate, bool first,
-                        GrainObservables* observables, MutableArrays<D> acceleration) {
+                        StepObservables* observables, MutableArrays<D> acceleration) {
     if (first && observables != nullptr) {
       contacts_.template find_and_add_in_team<true>(particles, predicted, list, strain_rate, law_,
                                                     acceleration, observables);
@@ -197,9 +201,14 @@ class SllodLeapfrog {
     }
   }
 
-  // The kinetic shares of grain i at the full-step velocity v_n = v_{n-1/2} + (dt/2) a_n.
-  void record_kinetic(const Particles<D>& particles, GrainObservables& observables,
-                      std::size_t i) const {
+  // Grains per block of the kick loop: small enough that many threads share N = 4000 evenly.
+  static constexpr std::size_t kKineticBlock = 256;
+  static std::size_t kinetic_blocks(std::size_t count) {
+    return (count + kKineticBlock - 1) / kKineticBlock;
+  }
+
+  // Adds grain i's kinetic terms at the full-step velocity v_n = v_{n-1/2} + (dt/2) a_n.
+  void add_kinetic(const Particles<D>& particles, std::size_t i, KineticSums& kinetic) const {
     const double half_dt = 0.5 * dt_;
     std::array<double, D> v;
     for (int d = 0; d < D; ++d) {
@@ -207,8 +216,8 @@ class SllodLeapfrog {
     }
     double squared = 0.0;
     for (int d = 0; d < D; ++d) squared += v[d] * v[d];
-    observables.kinetic_xy[i] = particles.mass * v[0] * v[1];
-    observables.kinetic_trace[i] = particles.mass * squared;
+    kinetic.xy += particles.mass * v[0] * v[1];
+    kinetic.trace += particles.mass * squared;
   }
 
   double dt_;

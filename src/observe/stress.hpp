@@ -1,4 +1,4 @@
-// Macroscopic observables from the per-grain shares of one output step.
+// Macroscopic observables from the parts of the sums of one output step (StepObservables).
 //
 // Shear stress (paper eq. 7, with the standard Irving-Kirkwood kinetic term):
 //   S = -(1/V) [ sum_{i<j} r_ij,x f_ij,y + sum_i p_i,x p_i,y / m ]
@@ -7,7 +7,8 @@
 // momentum flux, and the term is orders of magnitude below the contact part here.
 // Pressure:  P = (1/(d V)) [ sum_{i<j} r_ij . f_ij + sum_i m |v_i|^2 ].
 // The sign convention makes S > 0 for gamma > 0 in the elastic regime and P > 0 for repulsion.
-// Sums run over grains in index order, so the result is the same for any thread count.
+// The parts are added in their fixed order (tasks of the list, blocks of grains), so the result
+// is the same for any thread count.
 #pragma once
 
 #include <algorithm>
@@ -29,31 +30,27 @@ struct StressSample {
   double max_overlap_ratio = 0.0;         // largest overlap / smaller diameter of its pair
 };
 
+// `grains`: the number of grains (for the mean contact number).
 template <int D>
-StressSample reduce_stress(const GrainObservables& grains, double volume) {
+StressSample reduce_stress(const StepObservables& parts, std::size_t grains, double volume) {
   StressSample sample;
-  double elastic_xy = 0.0, dissipative_xy = 0.0, kinetic_xy = 0.0, virial = 0.0, kinetic = 0.0;
-  std::uint64_t contacts = 0;
-  const std::size_t n = grains.contacts.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    elastic_xy += grains.elastic_xy[i];
-    dissipative_xy += grains.dissipative_xy[i];
-    kinetic_xy += grains.kinetic_xy[i];
-    virial += grains.virial_trace[i];
-    kinetic += grains.kinetic_trace[i];
-    sample.elastic_energy += grains.elastic_energy[i];
-    sample.max_overlap_ratio = std::max(sample.max_overlap_ratio, grains.overlap_ratio[i]);
-    contacts += grains.contacts[i];
-  }
+  ContactSums contact;
+  for (const ContactSums& part : parts.contact_parts) contact.add(part);
+  KineticSums kinetic;
+  for (const KineticSums& part : parts.kinetic_parts) kinetic.add(part);
   // paper eq. (7)
-  sample.shear_stress_elastic = -elastic_xy / volume;
-  sample.shear_stress_dissipative = -dissipative_xy / volume;
-  sample.shear_stress_kinetic = -kinetic_xy / volume;
+  sample.shear_stress_elastic = -contact.elastic_xy / volume;
+  sample.shear_stress_dissipative = -contact.dissipative_xy / volume;
+  sample.shear_stress_kinetic = -kinetic.xy / volume;
   sample.shear_stress =
       sample.shear_stress_elastic + sample.shear_stress_dissipative + sample.shear_stress_kinetic;
-  sample.pressure = (virial + kinetic) / (D * volume);
-  sample.kinetic_energy = 0.5 * kinetic;
-  sample.contact_number = n == 0 ? 0.0 : static_cast<double>(contacts) / static_cast<double>(n);
+  sample.pressure = (contact.virial_trace + kinetic.trace) / (D * volume);
+  sample.elastic_energy = contact.elastic_energy;
+  sample.kinetic_energy = 0.5 * kinetic.trace;
+  sample.max_overlap_ratio = contact.max_overlap_ratio;
+  // Each contact counts for both of its grains.
+  sample.contact_number =
+      grains == 0 ? 0.0 : 2.0 * static_cast<double>(contact.contacts) / static_cast<double>(grains);
   return sample;
 }
 

@@ -32,14 +32,14 @@ struct Simulation {
 
   StressSample step_observed(Step n) {
     integrator.step(particles, boundary, list, n, &observables);
-    return reduce_stress<D>(observables, boundary.box().volume());
+    return reduce_stress<D>(observables, particles.size(), boundary.box().volume());
   }
 
   Particles<D> particles;
   LeesEdwards<D> boundary;
   VerletList<D> list;
   SllodLeapfrog<D, Law> integrator;
-  GrainObservables observables;
+  StepObservables observables;
 };
 
 }  // namespace granrheo::protocol

@@ -117,7 +117,11 @@ Measured measure(std::vector<Vec<D>> sites, const Box<D>& box, double gamma) {
 
 void expect_static_parts(const Measured& m, double coordination, double modulus_scale) {
   EXPECT_EQ(m.stress.shear_stress_dissipative, 0.0);
-  EXPECT_DOUBLE_EQ(m.stress.shear_stress, m.stress.shear_stress_elastic);
+  // The kinetic part comes from the full-step velocity (dt/2) a of the residual forces, |a| below
+  // 1e-12 of the force scale (checked below): m v_x v_y ~ 1e-30 per grain. Where the elastic part
+  // cancels to an exact zero (the unstrained lattice), only that remains.
+  EXPECT_NEAR(m.stress.shear_stress, m.stress.shear_stress_elastic,
+              1e-15 * std::abs(m.stress.shear_stress_elastic) + 1e-28 * modulus_scale);
   EXPECT_DOUBLE_EQ(m.stress.contact_number, coordination);
   // A Bravais lattice under affine strain is in equilibrium: every bond r has a partner -r.
   EXPECT_LT(m.max_acceleration, 1e-12 * modulus_scale);

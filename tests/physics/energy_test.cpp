@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <vector>
 
@@ -84,7 +85,14 @@ EnergyTrace trace_energy(double dt, double duration, int samples) {
     if (n == 0) {
       trace.initial_kinetic = sample.kinetic_energy;
       trace.initial_energy = energy;
-      const auto& contacts = simulation.observables.contacts;
+      // The largest number of contacts of one grain, both sides of every pair counted.
+      std::vector<std::uint32_t> contacts(simulation.particles.size(), 0);
+      simulation.integrator.contacts().for_each_row(
+          contacts.size(),
+          [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
+            contacts[i] += static_cast<std::uint32_t>(last - first);
+            for (const std::uint32_t* j = first; j != last; ++j) ++contacts[*j];
+          });
       const double z_max = *std::max_element(contacts.begin(), contacts.end());
       trace.omega_max_squared = 2.0 * 1.0 * z_max / simulation.particles.mass;
     }

@@ -96,11 +96,10 @@ StaticState<D> observe_static(Particles<D> particles, const LeesEdwards<D>& boun
     velocity[d] = zero[d].data();
     force[d] = particles.acceleration[d].data();
   }
-  GrainObservables observables;
-  observables.resize(n);
+  StepObservables observables;
   compute_contact_forces<true>(particles, velocity, list, 0.0, law, force, &observables);
   StaticState<D> state;
-  state.stress = reduce_stress<D>(observables, boundary.box().volume());
+  state.stress = reduce_stress<D>(observables, n, boundary.box().volume());
   state.network = analyse_contacts<D>(particles, list);
   for (std::size_t i = 0; i < n; ++i) {
     double squared = 0.0;

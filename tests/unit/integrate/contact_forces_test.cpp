@@ -6,8 +6,9 @@
 // compute r_ij with different round-off (image table vs minimum_image of the raw difference,
 // ~1e-16 L). A sum of terms t_j in another order differs by about eps sum_j |t_j| (eps = 2.2e-16
 // times the ~10 terms of a grain), so forces agree to 1e-12 of the largest sum_j |f_ij| of a
-// grain, the stress shares to 1e-12 of the largest sum_j |r_ij| |f_ij| / 2, the positive sums
-// (energy, overlap ratio) to 1e-12 of their own size, and the contact counts exactly. A pair
+// grain, the stress sums to 1e-12 of the sum of |r_ij| |f_ij| over all pairs (their M ~ 3000
+// terms in another order: typically sqrt(M) eps ~ 1e-14 of it), the positive sums (energy,
+// overlap ratio) to 1e-12 of their own size, and the number of contacts exactly. A pair
 // missing from the list, a wrong image shift or a wrong streaming term changes a force by
 // k * (its overlap) or eta * gamma_dot * L_y, far above that tolerance for any overlap beyond
 // ~1e-14.
@@ -39,7 +40,7 @@ constexpr double kRelative = 1e-12;
 template <int D>
 struct KernelResult {
   std::array<std::vector<double>, D> acceleration;
-  GrainObservables observables;
+  StepObservables observables;
 };
 
 template <int D>
@@ -58,7 +59,6 @@ KernelResult<D> evaluate(std::size_t n, Kernel&& kernel) {
     result.acceleration[d].assign(n, 0.0);
     acceleration[d] = result.acceleration[d].data();
   }
-  result.observables.resize(n);
   kernel(acceleration, &result.observables);
   return result;
 }
@@ -67,7 +67,7 @@ template <int D>
 KernelResult<D> optimised(const Particles<D>& particles, ConstArrays<D> velocity,
                           const VerletList<D>& list, double strain_rate,
                           const contact::SpringDashpot& law) {
-  return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, GrainObservables* obs) {
+  return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, StepObservables* obs) {
     compute_contact_forces<true>(particles, velocity, list, strain_rate, law, acceleration, obs);
   });
 }
@@ -76,22 +76,32 @@ template <int D>
 KernelResult<D> reference(const Particles<D>& particles, ConstArrays<D> velocity,
                           const LeesEdwards<D>& boundary, double strain_rate,
                           const contact::SpringDashpot& law) {
-  return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, GrainObservables* obs) {
+  return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, StepObservables* obs) {
     reference_contact_forces<D>(particles, velocity, boundary, strain_rate, law, acceleration, obs);
   });
 }
 
-double max_abs(const std::vector<double>& values) {
-  double m = 0.0;
-  for (double v : values) m = std::max(m, std::abs(v));
-  return m;
+// The contact parts of one evaluation added up (each pair once).
+ContactSums total(const StepObservables& observables) {
+  ContactSums sum;
+  for (const ContactSums& part : observables.contact_parts) sum.add(part);
+  return sum;
 }
 
-// Scales for the round-off of the two summation orders: a per-grain sum is accurate to about
+// Both evaluations recorded the same parts, bit for bit.
+void expect_same_parts(const StepObservables& a, const StepObservables& b) {
+  ASSERT_EQ(a.contact_parts.size(), b.contact_parts.size());
+  for (std::size_t k = 0; k < a.contact_parts.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(&a.contact_parts[k], &b.contact_parts[k], sizeof(ContactSums)))
+        << "part " << k;
+  }
+}
+
+// Scales for the round-off of the two summation orders: a sum is accurate to about
 // eps * (sum of the magnitudes of its terms), not to eps * |sum| (a relaxed packing has net
 // forces ~1e-8 made of pair forces ~1e-2). `force` is the largest sum_j |f_ij| / m of a grain,
-// `moment` the largest sum_j |r_ij| |f_ij| (the scale of the stress shares), both over the
-// contacts in the list (a pair missing from the list only makes the scale, and so the
+// `moment` the sum over all pairs of |r_ij| |f_ij| (the scale of the stress sums), both over
+// the contacts in the list (a pair missing from the list only makes the scale, and so the
 // tolerance, smaller).
 struct Scales {
   double force = 0.0;
@@ -102,8 +112,9 @@ template <int D>
 Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
                    const VerletList<D>& list, double strain_rate,
                    const contact::SpringDashpot& law) {
-  // The half list holds each pair once: its terms go to the scales of both grains.
-  std::vector<double> force(particles.size(), 0.0), moment(particles.size(), 0.0);
+  // The half list holds each pair once: its force goes to the scales of both grains.
+  std::vector<double> force(particles.size(), 0.0);
+  double moment = 0.0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     for (std::size_t entry = list.offsets()[i]; entry < list.offsets()[i + 1]; ++entry) {
       const std::uint32_t j = list.neighbors()[entry];
@@ -115,17 +126,15 @@ Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
       for (int d = 0; d < D; ++d) normal_velocity += (velocity[d][i] - velocity[d][j]) * r[d];
       const auto f = law.evaluate(overlap, normal_velocity / distance);
       const double magnitude = std::abs(f.elastic) + std::abs(f.dissipative);
-      for (const std::size_t g : {i, static_cast<std::size_t>(j)}) {
-        force[g] += magnitude;
-        moment[g] += distance * magnitude;
-      }
+      for (const std::size_t g : {i, static_cast<std::size_t>(j)}) force[g] += magnitude;
+      moment += distance * magnitude;
     }
   }
   Scales scales;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     scales.force = std::max(scales.force, force[i] / particles.mass);
-    scales.moment = std::max(scales.moment, moment[i]);
   }
+  scales.moment = moment;
   return scales;
 }
 
@@ -142,10 +151,10 @@ double relative(double difference, double scale) {
 }
 
 struct Comparison {
-  double force = 0.0;        // max |a_fast - a_ref| / Scales::force (all components)
-  double observables = 0.0;  // max difference of the per-grain shares, each over its scale
-  std::size_t contact_mismatches = 0;
-  std::uint64_t contacts = 0;
+  double force = 0.0;                  // max |a_fast - a_ref| / Scales::force (all components)
+  double observables = 0.0;            // max difference of the stress sums, each over its scale
+  std::size_t contact_mismatches = 0;  // 1 if the numbers of contacts differ
+  std::uint64_t contacts = 0;          // pairs in contact (the reference's)
 };
 
 template <int D>
@@ -157,23 +166,21 @@ Comparison compare(const KernelResult<D>& fast, const KernelResult<D>& slow, con
         std::max(force_difference, max_difference(fast.acceleration[d], slow.acceleration[d]));
   }
   c.force = relative(force_difference, scales.force);
-  const GrainObservables& f = fast.observables;
-  const GrainObservables& s = slow.observables;
-  // Shares with terms of both signs, relative to the moment scale.
-  for (const auto member : {&GrainObservables::elastic_xy, &GrainObservables::dissipative_xy,
-                            &GrainObservables::virial_trace}) {
+  const ContactSums f = total(fast.observables);
+  const ContactSums s = total(slow.observables);
+  // Sums with terms of both signs, relative to the moment scale.
+  for (const auto member :
+       {&ContactSums::elastic_xy, &ContactSums::dissipative_xy, &ContactSums::virial_trace}) {
     c.observables =
-        std::max(c.observables, relative(max_difference(f.*member, s.*member), scales.moment));
+        std::max(c.observables, relative(std::abs(f.*member - s.*member), scales.moment));
   }
-  // Sums of positive terms and a maximum, relative to their own size.
-  for (const auto member : {&GrainObservables::elastic_energy, &GrainObservables::overlap_ratio}) {
+  // A sum of positive terms and a maximum, relative to their own size.
+  for (const auto member : {&ContactSums::elastic_energy, &ContactSums::max_overlap_ratio}) {
     c.observables =
-        std::max(c.observables, relative(max_difference(f.*member, s.*member), max_abs(s.*member)));
+        std::max(c.observables, relative(std::abs(f.*member - s.*member), std::abs(s.*member)));
   }
-  for (std::size_t i = 0; i < f.contacts.size(); ++i) {
-    if (f.contacts[i] != s.contacts[i]) ++c.contact_mismatches;
-    c.contacts += s.contacts[i];
-  }
+  c.contact_mismatches = f.contacts == s.contacts ? 0 : 1;
+  c.contacts = s.contacts;
   return c;
 }
 
@@ -189,8 +196,7 @@ LeesEdwards<D> constant_strain(const Box<D>& box, double gamma, double rate) {
 // L_x): A just above y = 0, B just below y = L_y at the x that puts B's image one period down
 // at r_A - dr. By paper eqs. 1-2 with n = dr / |dr| and v_n = [(v_A - v_B) + gamma_dot dr_y e_x].n:
 //   f = [k (sigma - |dr|) - eta v_n] n on A, -f on B,
-//   elastic_xy = dr_x k (sigma - |dr|) n_y for grain 0 (the pair's lower index) and 0 for
-//   grain 1, contacts = 1 each.
+//   elastic_xy = dr_x k (sigma - |dr|) n_y, one contact.
 template <int D>
 void expect_reference_pair_by_hand() {
   constexpr double kSide = 6.0, kGamma = 1.9, kRate = 0.4, kK = 1.3, kEta = 0.7;
@@ -234,19 +240,14 @@ void expect_reference_pair_by_hand() {
     EXPECT_NEAR(result.acceleration[d][0], (elastic + dissipative) * n[d], 1e-12 * scale);
     EXPECT_NEAR(result.acceleration[d][1], -(elastic + dissipative) * n[d], 1e-12 * scale);
   }
-  for (int g = 0; g < 2; ++g) {
-    EXPECT_EQ(result.observables.contacts[g], 1u);
-    const double share = g == 0 ? 1.0 : 0.0;
-    EXPECT_NEAR(result.observables.elastic_xy[g], share * dr[0] * elastic * n[1], 1e-12 * scale);
-    EXPECT_NEAR(result.observables.dissipative_xy[g], share * dr[0] * dissipative * n[1],
-                1e-12 * scale);
-    EXPECT_NEAR(result.observables.virial_trace[g], share * (elastic + dissipative) * distance,
-                1e-12 * scale);
-    EXPECT_NEAR(result.observables.elastic_energy[g], share * 0.5 * elastic * elastic / kK,
-                1e-12 * scale);
-    // overlap / smaller diameter (0.8)
-    EXPECT_NEAR(result.observables.overlap_ratio[g], share * (0.9 - distance) / 0.8, 1e-12);
-  }
+  const ContactSums sums = total(result.observables);
+  EXPECT_EQ(sums.contacts, 1u);
+  EXPECT_NEAR(sums.elastic_xy, dr[0] * elastic * n[1], 1e-12 * scale);
+  EXPECT_NEAR(sums.dissipative_xy, dr[0] * dissipative * n[1], 1e-12 * scale);
+  EXPECT_NEAR(sums.virial_trace, (elastic + dissipative) * distance, 1e-12 * scale);
+  EXPECT_NEAR(sums.elastic_energy, 0.5 * elastic * elastic / kK, 1e-12 * scale);
+  // overlap / smaller diameter (0.8)
+  EXPECT_NEAR(sums.max_overlap_ratio, (0.9 - distance) / 0.8, 1e-12);
 }
 
 TEST(ReferenceKernel, PairThroughShearedBoundaryByHand2D) { expect_reference_pair_by_hand<2>(); }
@@ -287,12 +288,12 @@ void expect_optimised_matches_reference(std::int64_t grains) {
     std::cout << "[kernels] D=" << D << " N=" << grains << " gamma=" << gamma
               << " contacts=" << c.contacts << " force_rel=" << c.force
               << " observables_rel=" << c.observables << "\n";
-    EXPECT_GT(c.contacts, static_cast<std::uint64_t>(grains));  // a dense contact network
+    EXPECT_GT(2 * c.contacts, static_cast<std::uint64_t>(grains));  // a dense contact network
     EXPECT_LT(c.force, kRelative) << "gamma=" << gamma;
     EXPECT_LT(c.observables, kRelative) << "gamma=" << gamma;
     EXPECT_EQ(c.contact_mismatches, 0u) << "gamma=" << gamma;
-    // The dissipative shares are not trivially zero (the velocities matter in this check).
-    EXPECT_GT(max_abs(slow.observables.dissipative_xy), 1e-3);
+    // The dissipative sum is not trivially zero (the velocities matter in this check).
+    EXPECT_GT(std::abs(total(slow.observables).dissipative_xy), 1e-3);
   }
 }
 
@@ -326,7 +327,7 @@ void expect_correction_pass_matches_reference(std::int64_t grains) {
   const auto& p = packing.particles;
   ContactSet<D> contacts;
   auto correction = [&](int threads) {
-    return evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables* obs) {
+    return evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, StepObservables* obs) {
       std::array<std::vector<double>, D> scratch;
       MutableArrays<D> first_acceleration;
       for (int d = 0; d < D; ++d) {
@@ -357,24 +358,20 @@ void expect_correction_pass_matches_reference(std::int64_t grains) {
   const auto slow = reference<D>(p, const_views<D>(second.velocity), boundary, rate, law);
   const Comparison c =
       compare<D>(serial, slow, pair_scales<D>(p, const_views<D>(second.velocity), list, rate, law));
-  EXPECT_GT(c.contacts, static_cast<std::uint64_t>(grains));
+  EXPECT_GT(2 * c.contacts, static_cast<std::uint64_t>(grains));
   EXPECT_LT(c.force, kRelative);
   EXPECT_LT(c.observables, kRelative);
   EXPECT_EQ(c.contact_mismatches, 0u);
-  // The second velocities matter: with the first ones the dissipative shares differ.
+  // The second velocities matter: with the first ones the dissipative sum differs.
   const auto with_first = reference<D>(p, const_views<D>(first.velocity), boundary, rate, law);
-  EXPECT_GT(max_difference(with_first.observables.dissipative_xy, slow.observables.dissipative_xy),
+  EXPECT_GT(std::abs(total(with_first.observables).dissipative_xy -
+                     total(slow.observables).dissipative_xy),
             1e-3);
   for (int d = 0; d < D; ++d) {
     EXPECT_EQ(0, std::memcmp(serial.acceleration[d].data(), threaded.acceleration[d].data(),
                              p.size() * sizeof(double)));
   }
-  for (const auto member : {&GrainObservables::elastic_xy, &GrainObservables::dissipative_xy,
-                            &GrainObservables::virial_trace, &GrainObservables::elastic_energy,
-                            &GrainObservables::overlap_ratio}) {
-    EXPECT_EQ(serial.observables.*member, threaded.observables.*member);
-  }
-  EXPECT_EQ(serial.observables.contacts, threaded.observables.contacts);
+  expect_same_parts(serial.observables, threaded.observables);
 }
 
 TEST(OptimisedKernel, CorrectionPassMatchesReference2D) {
@@ -519,9 +516,7 @@ void expect_same_bits_for_any_thread_count(std::int64_t grains) {
   omp_set_num_threads(threads_before);
   for (std::size_t k = 1; k < results.size(); ++k) {
     for (int d = 0; d < D; ++d) EXPECT_EQ(results[k].acceleration[d], results[0].acceleration[d]);
-    EXPECT_EQ(results[k].observables.elastic_xy, results[0].observables.elastic_xy);
-    EXPECT_EQ(results[k].observables.dissipative_xy, results[0].observables.dissipative_xy);
-    EXPECT_EQ(results[k].observables.contacts, results[0].observables.contacts);
+    expect_same_parts(results[k].observables, results[0].observables);
   }
 }
 
@@ -551,7 +546,7 @@ void expect_at_rest_same_bits(std::int64_t grains) {
   for (int d = 0; d < D; ++d) zero[d].assign(p.size(), 0.0);
   const auto general = optimised<D>(p, const_views<D>(zero), list, 0.0, law);
   ContactSet<D> contacts;
-  auto at_rest = evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, GrainObservables*) {
+  auto at_rest = evaluate<D>(p.size(), [&](MutableArrays<D> acceleration, StepObservables*) {
     contacts.find_and_apply_at_rest(p, list, law, acceleration);
   });
   for (int d = 0; d < D; ++d) {

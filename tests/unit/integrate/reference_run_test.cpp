@@ -51,8 +51,7 @@ StressSample reference_step(Particles<D>& grains, LeesEdwards<D>& boundary, Step
     predicted_view[d] = predicted[d].data();
     acceleration[d] = grains.acceleration[d].data();
   }
-  GrainObservables observables;
-  observables.resize(count);
+  StepObservables observables;
   for (int pass = 0; pass <= corrections; ++pass) {
     for (int d = 0; d < D; ++d) {
       for (std::size_t i = 0; i < count; ++i) {
@@ -65,6 +64,7 @@ StressSample reference_step(Particles<D>& grains, LeesEdwards<D>& boundary, Step
                                 pass == corrections ? &observables : nullptr);
     for (std::size_t i = 0; i < count; ++i) grains.acceleration[0][i] -= rate * predicted[1][i];
   }
+  KineticSums kinetic;
   for (std::size_t i = 0; i < count; ++i) {
     std::array<double, D> v;
     double squared = 0.0;
@@ -72,10 +72,11 @@ StressSample reference_step(Particles<D>& grains, LeesEdwards<D>& boundary, Step
       v[d] = grains.velocity[d][i] + 0.5 * dt * grains.acceleration[d][i];
       squared += v[d] * v[d];
     }
-    observables.kinetic_xy[i] = grains.mass * v[0] * v[1];
-    observables.kinetic_trace[i] = grains.mass * squared;
+    kinetic.xy += grains.mass * v[0] * v[1];
+    kinetic.trace += grains.mass * squared;
   }
-  const StressSample sample = reduce_stress<D>(observables, boundary.box().volume());
+  observables.kinetic_parts.assign(1, kinetic);
+  const StressSample sample = reduce_stress<D>(observables, count, boundary.box().volume());
   const double strain_increment = boundary.strain_at(time_at(n + 1, dt)) - boundary.strain();
   for (std::size_t i = 0; i < count; ++i) {
     for (int d = 0; d < D; ++d) grains.velocity[d][i] += dt * grains.acceleration[d][i];
@@ -130,8 +131,8 @@ void expect_stress_series_matches_reference(std::int64_t grains, double phi, int
   EXPECT_EQ(contact_number_mismatches, 0);
 }
 
-// Tolerance: both paths sum the same terms in other orders (list vs index order, per-grain
-// shares reduced in another grain order after the engine's reordering), ~1e-16 relative per
+// Tolerance: both paths sum the same terms in other orders (list vs index order, sums per task
+// and per block of grains after the engine's reordering), ~1e-16 relative per
 // step, which the dynamics then amplify. Observed over 150 steps (13-15 rebuilds): at most
 // 4e-14 of max(|S|, P) and 3e-14 of the energy scale (the printed `relative`; 2D with 0, 1, 2
 // corrections, 3D with 1 and 2); 1e-11 leaves a factor of 300 for other machines and compilers.

@@ -1,9 +1,10 @@
-// Observables (src/observe): reduce_stress on hand-made shares, the sign convention through the
+// Observables (src/observe): reduce_stress on hand-made parts, the sign convention through the
 // force loop, and the rattler cascade of analyse_contacts on hand-built clusters.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "../../physics/support.hpp"
@@ -13,23 +14,27 @@
 namespace granrheo {
 namespace {
 
-// S_x = -(sum of the x shares) / V for the three parts, S their sum,
-// P = (sum virial + sum m|v|^2) / (d V), E_kin = sum m|v|^2 / 2, Z = sum contacts / n,
-// max overlap ratio = the largest. The values are chosen by hand; all results are a few
-// roundings from the exact decimal, hence 1e-15 relative.
-TEST(ReduceStress, SumsTheSharesWithTheDocumentedSigns) {
-  GrainObservables g;
-  g.resize(3);
-  g.elastic_xy = {0.1, -0.3, 0.05};      // sum -0.15
-  g.dissipative_xy = {0.02, 0.01, 0.0};  // sum 0.03
-  g.kinetic_xy = {-0.004, 0.001, 0.0};   // sum -0.003
-  g.virial_trace = {0.5, 0.25, 0.25};    // sum 1.0
-  g.kinetic_trace = {0.1, 0.2, 0.3};     // sum 0.6
-  g.elastic_energy = {0.01, 0.02, 0.03};
-  g.contacts = {3, 4, 5};
-  g.overlap_ratio = {0.01, 0.07, 0.03};
+// S_x = -(sum of the x parts) / V for the three parts, S their sum,
+// P = (sum virial + sum m|v|^2) / (d V), E_kin = sum m|v|^2 / 2, Z = 2 (contacts) / n (each
+// contact belongs to two grains), max overlap ratio = the largest. The values are chosen by
+// hand; all results are a few roundings from the exact decimal, hence 1e-15 relative.
+TEST(ReduceStress, SumsThePartsWithTheDocumentedSigns) {
+  StepObservables g;
+  g.contact_parts.resize(3);
+  const std::array<double, 3> elastic_xy = {0.1, -0.3, 0.05};      // sum -0.15
+  const std::array<double, 3> dissipative_xy = {0.02, 0.01, 0.0};  // sum 0.03
+  const std::array<double, 3> virial = {0.5, 0.25, 0.25};          // sum 1.0
+  const std::array<double, 3> energy = {0.01, 0.02, 0.03};
+  const std::array<std::uint64_t, 3> contacts = {3, 4, 5};  // 12 pairs
+  const std::array<double, 3> overlap_ratio = {0.01, 0.07, 0.03};
+  for (std::size_t k = 0; k < 3; ++k) {
+    g.contact_parts[k] = {elastic_xy[k], dissipative_xy[k], virial[k],
+                          energy[k],     overlap_ratio[k],  contacts[k]};
+  }
+  g.kinetic_parts = {{-0.004, 0.1}, {0.001, 0.2}, {0.0, 0.3}};  // sums -0.003 and 0.6
   const double volume = 8.0;
-  const StressSample s = reduce_stress<2>(g, volume);
+  const std::size_t grains = 6;
+  const StressSample s = reduce_stress<2>(g, grains, volume);
   EXPECT_NEAR(s.shear_stress_elastic, 0.15 / 8.0, 1e-15);
   EXPECT_NEAR(s.shear_stress_dissipative, -0.03 / 8.0, 1e-15);
   EXPECT_NEAR(s.shear_stress_kinetic, 0.003 / 8.0, 1e-15);
@@ -37,14 +42,12 @@ TEST(ReduceStress, SumsTheSharesWithTheDocumentedSigns) {
   EXPECT_NEAR(s.pressure, (1.0 + 0.6) / (2.0 * 8.0), 1e-15);
   EXPECT_NEAR(s.kinetic_energy, 0.3, 1e-15);
   EXPECT_NEAR(s.elastic_energy, 0.06, 1e-15);
-  EXPECT_DOUBLE_EQ(s.contact_number, 4.0);
+  EXPECT_DOUBLE_EQ(s.contact_number, 4.0);  // 2 * 12 / 6
   EXPECT_DOUBLE_EQ(s.max_overlap_ratio, 0.07);
   // the 3D pressure divides by 3 instead of 2
-  EXPECT_NEAR(reduce_stress<3>(g, volume).pressure, 1.6 / 24.0, 1e-15);
+  EXPECT_NEAR(reduce_stress<3>(g, grains, volume).pressure, 1.6 / 24.0, 1e-15);
   // no grains: zeros, no division by zero
-  GrainObservables none;
-  none.resize(0);
-  const StressSample empty = reduce_stress<2>(none, volume);
+  const StressSample empty = reduce_stress<2>(StepObservables{}, 0, volume);
   EXPECT_EQ(empty.contact_number, 0.0);
   EXPECT_EQ(empty.shear_stress, 0.0);
 }
