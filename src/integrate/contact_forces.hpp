@@ -175,6 +175,12 @@ class ContactSet {
     }
   }
 
+  // visit(j) for the partners j > i of grain i's contacts (its row).
+  template <class PartnerVisitor>
+  void for_each_partner_above(std::size_t i, PartnerVisitor&& visit) const {
+    for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(partner_[c]);
+  }
+
  private:
   template <bool Observe, bool AtRest, class Law>
   void find_and_apply_impl(const Particles<D>& particles, ConstArrays<D> velocity,

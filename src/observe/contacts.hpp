@@ -22,48 +22,48 @@ struct ContactNetwork {
 
 // Buffers of analyse_contacts, kept by the caller so that output steps do not allocate.
 struct ContactScratch {
-  std::vector<std::uint32_t> degree;    // per grain: contacts with grains not (yet) rattlers
-  std::vector<std::uint32_t> offsets;   // per grain: start of its partners in `partners`
-  std::vector<std::uint32_t> partners;  // both directions of every contact
-  std::vector<std::uint32_t> queue;     // rattlers whose partners are still to be updated
-  std::vector<std::uint8_t> rattler;    // per grain
+  std::vector<std::uint32_t> degree;   // per grain: contacts with grains not (yet) rattlers
+  std::vector<std::uint32_t> offsets;  // per grain: start of its partners below in `below`
+  std::vector<std::uint32_t> below;    // the partners i < j of every grain j, each contact once
+  std::vector<std::uint32_t> queue;    // rattlers whose partners are still to be updated
+  std::vector<std::uint8_t> rattler;   // per grain
 };
 
-// The contact set holds each contact once (i < j); the partners of every grain in both
-// directions are gathered first. Then every grain with fewer than d + 1 contacts is marked and
-// queued; taking a rattler from the queue lowers its partners' counts, which may mark and queue
-// them in turn. This peels the network to its (d+1)-core in time proportional to the contacts;
-// the remaining counts are the contacts among non-rattlers. Integer counts, so the result does
-// not depend on any order.
+// The contact set holds each contact once (i < j), in its lower grain's row, which gives every
+// grain its partners above; its partners below are gathered first (one pass counts them, a
+// second fills them in). Then every grain with fewer than d + 1 contacts is marked and queued;
+// taking a rattler from the queue lowers its partners' counts (above from its row, below from
+// the gathered ones), which may mark and queue them in turn. This peels the network to its
+// (d+1)-core in time proportional to the contacts; the remaining counts are the contacts among
+// non-rattlers. Integer counts, so the result does not depend on any order.
 template <int D>
 ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact_set,
                                 ContactScratch& scratch) {
   std::vector<std::uint32_t>& degree = scratch.degree;
   std::vector<std::uint32_t>& offsets = scratch.offsets;
-  std::vector<std::uint32_t>& partners = scratch.partners;
+  std::vector<std::uint32_t>& below = scratch.below;
   std::vector<std::uint32_t>& queue = scratch.queue;
   std::vector<std::uint8_t>& rattler = scratch.rattler;
-  // Row by row, so that grain i's own count and fill cursor are added to once per row: one
-  // increment in memory per contact made a chain of dependent read-modify-writes on i.
-  degree.assign(grains, 0);
+  // offsets[j + 1] counts j's partners below; degree[i] starts with i's row, added once per row
+  // (one increment in memory per contact made a chain of dependent read-modify-writes on i).
+  degree.resize(grains);
+  offsets.assign(grains + 1, 0);
   contact_set.for_each_row(
       grains, [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
-        degree[i] += static_cast<std::uint32_t>(last - first);
-        for (const std::uint32_t* j = first; j != last; ++j) ++degree[*j];
+        degree[i] = static_cast<std::uint32_t>(last - first);
+        for (const std::uint32_t* j = first; j != last; ++j) ++offsets[*j + 1];
       });
-  offsets.resize(grains + 1);
-  offsets[0] = 0;
-  for (std::size_t i = 0; i < grains; ++i) offsets[i + 1] = offsets[i] + degree[i];
-  partners.resize(offsets[grains]);
+  for (std::size_t i = 0; i < grains; ++i) {
+    degree[i] += offsets[i + 1];
+    offsets[i + 1] += offsets[i];
+  }
+  below.resize(offsets[grains]);
   queue.assign(offsets.begin(), offsets.end() - 1);  // fill cursors, reused as the queue below
   contact_set.for_each_row(
       grains, [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
-        std::uint32_t own = queue[i];
         for (const std::uint32_t* j = first; j != last; ++j) {
-          partners[own++] = *j;
-          partners[queue[*j]++] = static_cast<std::uint32_t>(i);
+          below[queue[*j]++] = static_cast<std::uint32_t>(i);
         }
-        queue[i] = own;
       });
   rattler.assign(grains, 0);
   queue.clear();
@@ -74,16 +74,17 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
       queue.push_back(static_cast<std::uint32_t>(i));
     }
   }
+  auto lose_partner = [&](std::uint32_t partner) {
+    if (rattler[partner]) return;
+    if (--degree[partner] < kStable) {
+      rattler[partner] = 1;
+      queue.push_back(partner);
+    }
+  };
   for (std::size_t next = 0; next < queue.size(); ++next) {
     const std::uint32_t removed = queue[next];
-    for (std::uint32_t k = offsets[removed]; k < offsets[removed + 1]; ++k) {
-      const std::uint32_t partner = partners[k];
-      if (rattler[partner]) continue;
-      if (--degree[partner] < kStable) {
-        rattler[partner] = 1;
-        queue.push_back(partner);
-      }
-    }
+    contact_set.for_each_partner_above(removed, lose_partner);
+    for (std::uint32_t k = offsets[removed]; k < offsets[removed + 1]; ++k) lose_partner(below[k]);
   }
   ContactNetwork network;
   std::int64_t total = 0;

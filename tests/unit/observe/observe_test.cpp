@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <vector>
 
 #include "../../physics/support.hpp"
@@ -122,6 +123,110 @@ TEST(AnalyseContacts, RattlerRemovalCascades3D) {
   EXPECT_DOUBLE_EQ(state.stress.contact_number, 8.0 / 5.0);
   EXPECT_EQ(state.network.rattlers, 5u);
   EXPECT_EQ(state.network.contact_number_non_rattlers, 0.0);
+}
+
+// A long cascade: a zigzag strip of 40 grains (two rows of a triangular lattice with bonds of
+// 0.95, unit diameters; grain k touches k +- 1 and k +- 2, so the ends have 2 contacts and
+// the others 4) peels from both ends one grain at a time: removing grains 0 .. k-1 leaves k
+// with 2. All 40 are rattlers. Beside it, far away, the hexagon of the 2D cascade above
+// without A and R: C with 6 contacts and the six O with 3 each, a stable core: Z of its 7
+// grains = (6 + 6 * 3) / 7.
+TEST(AnalyseContacts, LongCascadePeelsTheWholeStrip) {
+  const double a = 0.95;
+  const double pi = std::acos(-1.0);
+  std::vector<Vec<2>> positions;
+  for (int k = 0; k < 40; ++k) {
+    positions.push_back({2.0 + 0.5 * a * k, 2.0 + (k % 2) * a * std::sqrt(3.0) / 2.0});
+  }
+  positions.push_back({10.0, 12.0});
+  for (int k = 0; k < 6; ++k) {
+    positions.push_back({10.0 + a * std::cos(k * pi / 3), 12.0 + a * std::sin(k * pi / 3)});
+  }
+  auto particles = testing::grains_at<2>(positions, std::vector<double>(positions.size(), 0.5));
+  const auto state = testing::observe_static<2>(
+      particles, LeesEdwards<2>::periodic(Box<2>::cube(24.0)), contact::spring_dashpot(1.0, 1.0));
+  EXPECT_EQ(state.network.rattlers, 40u);
+  EXPECT_DOUBLE_EQ(state.network.contact_number_non_rattlers, 24.0 / 7.0);
+}
+
+// The textbook definition as the oracle: with the contacts found by trying every pair (minimum
+// image, |r_ij| < R_i + R_j), remove all grains with fewer than d + 1 contacts among the
+// remaining ones, and repeat until none is removed.
+template <int D>
+ContactNetwork rattlers_by_rounds(const Particles<D>& particles, const LeesEdwards<D>& boundary) {
+  const std::size_t n = particles.size();
+  std::vector<std::vector<std::size_t>> partners(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      Vec<D> raw;
+      for (int d = 0; d < D; ++d) raw[d] = particles.position[d][i] - particles.position[d][j];
+      if (norm<D>(boundary.minimum_image(raw)) < particles.radius[i] + particles.radius[j]) {
+        partners[i].push_back(j);
+        partners[j].push_back(i);
+      }
+    }
+  }
+  std::vector<bool> removed(n, false);
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<std::size_t> round;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (removed[i]) continue;
+      std::size_t kept = 0;
+      for (const std::size_t j : partners[i]) kept += removed[j] ? 0 : 1;
+      if (kept < D + 1) round.push_back(i);
+    }
+    for (const std::size_t i : round) removed[i] = true;
+    changed = !round.empty();
+  }
+  ContactNetwork network;
+  std::size_t ends = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (removed[i]) {
+      ++network.rattlers;
+      continue;
+    }
+    for (const std::size_t j : partners[i]) ends += removed[j] ? 0 : 1;
+  }
+  const std::size_t kept = n - network.rattlers;
+  network.contact_number_non_rattlers =
+      kept == 0 ? 0.0 : static_cast<double>(ends) / static_cast<double>(kept);
+  return network;
+}
+
+// The queue's peeling against the oracle on packings of the paper's mix: jammed (FIRE-relaxed,
+// 2D phi = 0.85 and 3D 0.7: a few rattlers) and random (phi = 0.5: most grains rattlers, long
+// cascades). Integer counts, so the results must be equal.
+template <int D>
+void expect_rattlers_match_rounds(double phi, bool relax) {
+  auto spec = testing::paper_mix(D == 2 ? 400 : 350, phi, 3);
+  spec.fire.force_tolerance = 1e-8;
+  spec.fire.max_iterations = 100000;
+  auto packing = relax ? protocol::prepare_packing<D>(spec) : protocol::random_packing<D>(spec);
+  const auto boundary = LeesEdwards<D>::periodic(packing.box);
+  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
+  list.build(packing.particles, boundary);
+  const ContactNetwork fast = analyse_contacts<D>(packing.particles, list);
+  const ContactNetwork slow = rattlers_by_rounds<D>(packing.particles, boundary);
+  std::cout << "[rattlers] D=" << D << " phi=" << phi << " rattlers=" << slow.rattlers
+            << " Z_nr=" << slow.contact_number_non_rattlers << "\n";
+  EXPECT_GT(slow.rattlers, 0u);
+  EXPECT_LT(slow.rattlers, packing.particles.size());
+  EXPECT_EQ(fast.rattlers, slow.rattlers);
+  EXPECT_EQ(fast.contact_number_non_rattlers, slow.contact_number_non_rattlers);
+}
+
+TEST(AnalyseContacts, MatchesRoundsOnJammedPacking2D) {
+  expect_rattlers_match_rounds<2>(0.85, true);
+}
+TEST(AnalyseContacts, MatchesRoundsOnJammedPacking3D) {
+  expect_rattlers_match_rounds<3>(0.7, true);
+}
+TEST(AnalyseContacts, MatchesRoundsOnRandomPacking2D) {
+  expect_rattlers_match_rounds<2>(0.5, false);
+}
+TEST(AnalyseContacts, MatchesRoundsOnRandomPacking3D) {
+  expect_rattlers_match_rounds<3>(0.5, false);
 }
 
 }  // namespace
