@@ -23,8 +23,14 @@
 # The first granrheo run also writes its step-0 frame; its positions are compared with the data
 # file, which shows that both codes start from the same grains.
 #
+# granrheo's default integrator evaluates the forces twice per step (the velocity correction,
+# src/integrate/sllod_leapfrog.hpp), LAMMPS's once; CORRECTIONS=0 runs granrheo with one
+# evaluation per step too (the predictor alone: restitution 10% low at dt = 0.2 instead of 6%
+# high), for a comparison of the same work per step.
+#
 # Environment: BUILD_DIR (default build/release), OUT (default runs/compare-lammps), REPEATS,
-# STEPS, N, OUTPUT_EVERY (default 3, granrheo's auto_output_every), SYSTEMS.
+# STEPS, N, OUTPUT_EVERY (default 3, granrheo's auto_output_every), SYSTEMS, CORRECTIONS
+# (granrheo's integrator.velocity_corrections; default: its config default, 1).
 # Installs Debian's lammps package (binary lmp) when lmp is missing.
 set -euo pipefail
 
@@ -36,6 +42,7 @@ STEPS=${STEPS:-5000}
 N=${N:-4000}
 OUTPUT_EVERY=${OUTPUT_EVERY:-3}
 SYSTEMS=${SYSTEMS:-"3:0.67 2:0.87 2:0.67"}
+CORRECTIONS=${CORRECTIONS:-}
 GRANRHEO=$BUILD_DIR/src/cli/granrheo
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 
@@ -144,6 +151,7 @@ for system in $SYSTEMS; do
   dir=$OUT/$name
   mkdir -p "$dir"
   config=(--set system.dimension="$dimension" --set system.phi="$phi" --set system.n="$N")
+  if [[ -n $CORRECTIONS ]]; then config+=(--set integrator.velocity_corrections="$CORRECTIONS"); fi
   "$GRANRHEO" export-lammps "${config[@]}" --out "$dir/packing.data" --threads 1
   write_lammps_input "$dir/in.shear" "$dimension"
 
@@ -188,7 +196,7 @@ for system in $SYSTEMS; do
   SUMMARY+=("$(jq -n -c \
     --arg system "$name" --argjson dimension "$dimension" --argjson phi "$phi" \
     --argjson n "$N" --argjson steps "$STEPS" --argjson repeats "$REPEATS" \
-    --argjson output_every "$OUTPUT_EVERY" \
+    --argjson output_every "$OUTPUT_EVERY" --arg corrections "${CORRECTIONS:-default}" \
     --argjson granrheo "$(printf '%s\n' "${granrheo_rates[@]}" | json_array)" \
     --argjson lammps "$(printf '%s\n' "${lammps_rates[@]}" | json_array)" \
     --argjson ratio "$ratio" --argjson granrheo_builds "$granrheo_builds" \
@@ -199,6 +207,7 @@ for system in $SYSTEMS; do
     --arg lammps_version "$LAMMPS_VERSION" --arg date "$(date -u +%Y-%m-%dT%H:%M:%SZ)" \
     '{benchmark: "compare-lammps", system: $system, dimension: $dimension, phi: $phi, n: $n,
       steps: $steps, repeats: $repeats, output_every: $output_every, threads: 1,
+      granrheo_velocity_corrections: $corrections,
       granrheo_steps_per_s: $granrheo, lammps_steps_per_s: $lammps,
       median_ratio_granrheo_over_lammps: $ratio,
       granrheo_neighbor_builds: $granrheo_builds, lammps_neighbor_builds: $lammps_builds,
