@@ -30,7 +30,7 @@
 #
 # Environment: BUILD_DIR (default build/release), OUT (default runs/compare-lammps), REPEATS,
 # STEPS, N, OUTPUT_EVERY (default 3, granrheo's auto_output_every), SYSTEMS, CORRECTIONS
-# (granrheo's integrator.velocity_corrections; default: its config default, 1).
+# (granrheo's integrator.velocity_corrections; default: unset, the config default, 1).
 # Installs Debian's lammps package (binary lmp) when lmp is missing.
 set -euo pipefail
 
@@ -196,7 +196,7 @@ for system in $SYSTEMS; do
   SUMMARY+=("$(jq -n -c \
     --arg system "$name" --argjson dimension "$dimension" --argjson phi "$phi" \
     --argjson n "$N" --argjson steps "$STEPS" --argjson repeats "$REPEATS" \
-    --argjson output_every "$OUTPUT_EVERY" --arg corrections "${CORRECTIONS:-default}" \
+    --argjson output_every "$OUTPUT_EVERY" --argjson corrections "${CORRECTIONS:-1}" \
     --argjson granrheo "$(printf '%s\n' "${granrheo_rates[@]}" | json_array)" \
     --argjson lammps "$(printf '%s\n' "${lammps_rates[@]}" | json_array)" \
     --argjson ratio "$ratio" --argjson granrheo_builds "$granrheo_builds" \

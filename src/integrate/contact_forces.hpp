@@ -87,7 +87,7 @@ struct KineticSums {
 // contact sums of each task of the neighbor list (its rows in order, filled by ContactSet) and
 // the kinetic sums of fixed blocks of grains (filled by the integrator). observe/stress.hpp adds
 // the parts in order, so the result has the same bits for any thread count. A few parts per
-// task or block instead of shares per grain: an output step needs no per-grain arrays.
+// task or block instead of shares per grain: the stress sums need no per-grain arrays.
 struct StepObservables {
   std::vector<ContactSums> contact_parts;
   std::vector<KineticSums> kinetic_parts;
@@ -104,7 +104,9 @@ class ContactSet {
  public:
   // The first force evaluation at new positions: finds the overlapping pairs of `list` (and
   // keeps them for `add_in_team`) and adds their forces. `strain_rate` is that of the step.
-  // Writes the contact forces / m into `acceleration` (overwritten, not added to).
+  // Writes the contact forces / m into `acceleration` (overwritten, not added to). With
+  // `Observe`, the contact parts of `observables` are written; its kinetic parts are left as
+  // they are (the integrator fills them).
   template <bool Observe, class Law>
   void find_and_apply(const Particles<D>& particles, ConstArrays<D> velocity,
                       const VerletList<D>& list, double strain_rate, const Law& law,
@@ -131,7 +133,8 @@ class ContactSet {
   // region.
   void prepare(std::size_t grains, const VerletList<D>& list, StepObservables* observables) {
     reserve(grains, list.pair_entries());
-    if (observables != nullptr) observables->contact_parts.resize(list.task_begin().size() - 1);
+    const std::size_t tasks = list.task_begin().empty() ? 0 : list.task_begin().size() - 1;
+    if (observables != nullptr) observables->contact_parts.resize(tasks);
   }
 
   template <bool Observe, class Law>
@@ -323,8 +326,9 @@ class ContactSet {
         force[d] += magnitude * unit[d];
         acceleration[d][j] -= magnitude * unit[d];
       }
-      if constexpr (Observe)
+      if constexpr (Observe) {
         add_stress_terms(law, f, pair_overlap, distance, unit, own_radius, radius[j], row_sums);
+      }
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
     if constexpr (Observe) {

@@ -201,7 +201,8 @@ class SllodLeapfrog {
     }
   }
 
-  // Grains per block of the kick loop: small enough that many threads share N = 4000 evenly.
+  // Grains per block of the kick loop: small enough that up to 16 threads share N = 4000 (16
+  // blocks, the last of 160 grains).
   static constexpr std::size_t kKineticBlock = 256;
   static std::size_t kinetic_blocks(std::size_t count) {
     return (count + kKineticBlock - 1) / kKineticBlock;

@@ -103,8 +103,8 @@ void expect_stress_series_matches_reference(std::int64_t grains, double phi, int
   // The engine's constructor wrapped and sorted the grains; the reference starts from that.
   Particles<D> reference_grains = engine.particles;
   LeesEdwards<D> reference_boundary = oscillating<D>(packing.box, strain);
-  // Every step is observed, so contact counts that piled up from one output step to the next
-  // (the engine zeroes them in its loops) would show as a wrong contact number.
+  // Every step is observed, so a part of the sums left over from an earlier step (a task or
+  // block not written again) would show as a wrong S, P or contact number.
   double worst = 0.0, scale = 0.0, worst_energy = 0.0, energy_scale = 0.0;
   std::int64_t contact_number_mismatches = 0;
   for (Step n = 0; n < steps; ++n) {

@@ -126,11 +126,12 @@ TEST(AnalyseContacts, RattlerRemovalCascades3D) {
 }
 
 // A long cascade: a zigzag strip of 40 grains (two rows of a triangular lattice with bonds of
-// 0.95, unit diameters; grain k touches k +- 1 and k +- 2, so the ends have 2 contacts and
-// the others 4) peels from both ends one grain at a time: removing grains 0 .. k-1 leaves k
-// with 2. All 40 are rattlers. Beside it, far away, the hexagon of the 2D cascade above
-// without A and R: C with 6 contacts and the six O with 3 each, a stable core: Z of its 7
-// grains = (6 + 6 * 3) / 7.
+// 0.95, unit diameters; grain k touches k +- 1 and k +- 2, so grains 0 and 39 have 2
+// contacts, 1 and 38 have 3, the others 4) peels from both ends one grain at a time: removing
+// grains 0 .. k-1 leaves k with 2 (the left end's cascade needs the partners above of each
+// removed grain, the right end's its partners below). All 40 are rattlers. Beside it, far
+// away, the hexagon of the 2D cascade above without A and R: C with 6 contacts and the six O
+// with 3 each, a stable core: Z of its 7 grains = (6 + 6 * 3) / 7.
 TEST(AnalyseContacts, LongCascadePeelsTheWholeStrip) {
   const double a = 0.95;
   const double pi = std::acos(-1.0);
