@@ -25,8 +25,9 @@
 #
 # granrheo's default integrator evaluates the forces twice per step (the velocity correction,
 # src/integrate/sllod_leapfrog.hpp), LAMMPS's once; CORRECTIONS=0 runs granrheo with one
-# evaluation per step too (the predictor alone: restitution 10% low at dt = 0.2 instead of 6%
-# high), for a comparison of the same work per step.
+# evaluation per step too, for a comparison of the same work per step (the predictor alone:
+# at dt = 0.2 it heats and unjams the dense packings, docs/physics.md, so not the physics of
+# the default).
 #
 # Environment: BUILD_DIR (default build/release), OUT (default runs/compare-lammps), REPEATS,
 # STEPS, N, OUTPUT_EVERY (default 3, granrheo's auto_output_every), SYSTEMS, CORRECTIONS
