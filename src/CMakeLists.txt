@@ -16,9 +16,17 @@ add_library(granrheo_neighbor INTERFACE)
 add_library(granrheo::neighbor ALIAS granrheo_neighbor)
 target_link_libraries(granrheo_neighbor INTERFACE granrheo::space OpenMP::OpenMP_CXX)
 
-add_library(granrheo_integrate INTERFACE)
+# Header-only but for the integrator's stability analysis (stability.cpp, Eigen for the 3x3
+# eigenvalues of its step map).
+add_library(granrheo_integrate STATIC integrate/stability.cpp)
 add_library(granrheo::integrate ALIAS granrheo_integrate)
-target_link_libraries(granrheo_integrate INTERFACE granrheo::neighbor granrheo::contact)
+target_link_libraries(granrheo_integrate PUBLIC granrheo::neighbor granrheo::contact
+                                         PRIVATE Eigen3::Eigen)
+# GCC < 13 with AVX-512 reports false -Wmaybe-uninitialized inside avx512fintrin.h when Eigen
+# kernels inline (GCC bug 105593; see analysis/CMakeLists.txt).
+target_compile_options(
+  granrheo_integrate
+  PRIVATE $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
 
 add_library(granrheo_observe INTERFACE)
 add_library(granrheo::observe ALIAS granrheo_observe)

@@ -144,6 +144,44 @@ class ProgressLine {
   double next_update_s_ = 2.0;  // runs shorter than a couple of seconds stay silent
 };
 
+// The integrator's stability check (integrate/stability.hpp): c dt of the stiffest contact mode
+// against the scheme's limit, on the configuration where this session started (`step`: 0, or
+// the checkpoint's on a resume).
+nlohmann::json stability_json(const StabilityCheck& check, Step step) {
+  return {{"step", step},
+          {"verdict", check.verdict()},
+          {"contacts", check.spectrum.contacts},
+          {"power_iterations", check.spectrum.iterations},
+          {"eigenvalue_lower_bound", check.spectrum.lower},
+          {"eigenvalue_upper_bound", check.spectrum.upper},
+          {"upper_bound_valid", check.upper_bound_valid},
+          {"eigenvalue_limit", check.eigenvalue_limit},
+          {"damping_dt_lower_bound", check.damping_dt_lower},
+          {"damping_dt_upper_bound", check.damping_dt_upper},
+          {"damping_dt_limit", check.damping_dt_limit},
+          {"largest_stable_dt_estimate", check.largest_stable_dt}};
+}
+
+std::string stability_message(const StabilityCheck& check, int velocity_corrections) {
+  const std::string verdict = check.verdict();
+  if (verdict == "unstable") {
+    return fmt::format(
+        "the integrator is unstable on this packing: its stiffest contact mode has c dt >= {:.3g} "
+        "(eta lambda dt / m, lambda >= {:.3g} from {} contacts), and the scheme with "
+        "velocity_corrections = {} amplifies every mode above c dt = {:.3g}: the run will heat "
+        "and unjam the packing (docs/physics.md). Use integrator.velocity_corrections = 1 or "
+        "integrator.dt <= {:.3g}",
+        check.damping_dt_lower, check.spectrum.lower, check.spectrum.contacts, velocity_corrections,
+        check.damping_dt_limit, check.largest_stable_dt);
+  }
+  return fmt::format(
+      "stability {}: stiffest contact mode c dt = {:.3g} to {}, the scheme's limit with "
+      "velocity_corrections = {} is {:.3g}",
+      verdict, check.damping_dt_lower,
+      check.upper_bound_valid ? fmt::format("{:.3g}", check.damping_dt_upper) : "unknown",
+      velocity_corrections, check.damping_dt_limit);
+}
+
 // Rheology of each sample and of the ensemble mean: analysis.csv, lissajous.csv, summary.json.
 void write_rheology(const std::filesystem::path& dir, const io::Config& config,
                     const protocol::ShearRun& run,
@@ -389,7 +427,16 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
       [&](const protocol::Progress& progress) {
         progress_line.update(progress, config.shear.cycles);
       },
-      frames, checkpointing);
+      frames, checkpointing,
+      [&](int k, const StabilityCheck& check) {
+        const std::string message = stability_message(check, run.velocity_corrections);
+        if (std::string(check.verdict()) == "unstable") {
+          fmt::print(stderr, "granrheo: warning: sample with seed {}: {}\n",
+                     spec.seed + static_cast<std::uint64_t>(k), message);
+        } else if (k == 0) {
+          say(fmt::format("granrheo: {}", message));
+        }
+      });
   progress_line.finish();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -444,23 +491,26 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
   std::vector<nlohmann::json> per_sample;
   for (const protocol::SampleResult& result : results) {
     shear_time_s = std::max(shear_time_s, result.stats.wall_time_s);
-    per_sample.push_back({{"seed", result.seed},
-                          {"status", result.error.empty() ? "completed" : "failed"},
-                          {"error", result.error},
-                          {"preparation",
-                           {{"iterations", result.relaxation.iterations},
-                            {"max_force", result.relaxation.max_force},
-                            {"converged", result.relaxation.converged},
-                            {"wall_time_s", result.preparation_s}}},
-                          {"steps", result.stats.steps},
-                          {"wall_time_s", result.stats.wall_time_s},
-                          {"neighbor_builds", result.stats.neighbor_builds},
-                          {"S_max_last_cycle", result.stats.shear_stress_max_last_cycle},
-                          {"S_min_last_cycle", result.stats.shear_stress_min_last_cycle}});
+    per_sample.push_back(
+        {{"seed", result.seed},
+         {"status", result.error.empty() ? "completed" : "failed"},
+         {"error", result.error},
+         {"preparation",
+          {{"iterations", result.relaxation.iterations},
+           {"max_force", result.relaxation.max_force},
+           {"converged", result.relaxation.converged},
+           {"wall_time_s", result.preparation_s}}},
+         {"steps", result.stats.steps},
+         {"wall_time_s", result.stats.wall_time_s},
+         {"neighbor_builds", result.stats.neighbor_builds},
+         {"S_max_last_cycle", result.stats.shear_stress_max_last_cycle},
+         {"S_min_last_cycle", result.stats.shear_stress_min_last_cycle},
+         {"stability", stability_json(result.stats.stability, result.stats.first_step)}});
   }
   summary["status"] = failed == 0 ? "completed" : "failed";
   summary["sample_results"] = per_sample;
   summary["preparation"] = per_sample.front()["preparation"];
+  summary["stability"] = per_sample.front()["stability"];
   // Throughput of the time stepping (preparation excluded), all samples together.
   const double particle_steps = static_cast<double>(steps) * static_cast<double>(config.system.n) *
                                 static_cast<double>(samples - failed);

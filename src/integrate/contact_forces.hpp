@@ -184,6 +184,18 @@ class ContactSet {
     for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(partner_[c]);
   }
 
+  // visit(i, j, n_ij) for every contact, each once, row by row (stability analysis).
+  template <class ContactVisitor>
+  void for_each_contact(std::size_t grains, ContactVisitor&& visit) const {
+    std::array<double, D> unit;
+    for (std::size_t i = 0; i < grains; ++i) {
+      for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
+        for (int d = 0; d < D; ++d) unit[d] = normal_[d][c];
+        visit(static_cast<std::uint32_t>(i), partner_[c], unit);
+      }
+    }
+  }
+
  private:
   template <bool Observe, bool AtRest, class Law>
   void find_and_apply_impl(const Particles<D>& particles, ConstArrays<D> velocity,

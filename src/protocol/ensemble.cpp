@@ -13,7 +13,8 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
                                        const SampleRowSink& rows,
                                        const SamplePreparedSink& prepared,
                                        const ProgressSink& progress, const SampleFrameSink& frames,
-                                       const EnsembleCheckpointing<D>& checkpointing) {
+                                       const EnsembleCheckpointing<D>& checkpointing,
+                                       const SampleStabilitySink& stability) {
   std::vector<SampleResult> results(static_cast<std::size_t>(samples));
   auto run_sample = [&](int k) {
     SampleResult& result = results[static_cast<std::size_t>(k)];
@@ -51,7 +52,10 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
           },
           k == 0 ? progress : ProgressSink{},
           frames ? FrameSink([&frames, k](const Frame& frame) { frames(k, frame); }) : FrameSink{},
-          hooks);
+          hooks,
+          stability
+              ? StabilitySink([&stability, k](const StabilityCheck& check) { stability(k, check); })
+              : StabilitySink{});
     } catch (const std::exception& error) {
       result.error = error.what();
     }
@@ -113,10 +117,12 @@ std::vector<OutputRow> ensemble_mean(const std::vector<SampleResult>& samples) {
 template std::vector<SampleResult> run_ensemble<2>(const PackingSpec&, const ShearRun&, int,
                                                    const SampleRowSink&, const SamplePreparedSink&,
                                                    const ProgressSink&, const SampleFrameSink&,
-                                                   const EnsembleCheckpointing<2>&);
+                                                   const EnsembleCheckpointing<2>&,
+                                                   const SampleStabilitySink&);
 template std::vector<SampleResult> run_ensemble<3>(const PackingSpec&, const ShearRun&, int,
                                                    const SampleRowSink&, const SamplePreparedSink&,
                                                    const ProgressSink&, const SampleFrameSink&,
-                                                   const EnsembleCheckpointing<3>&);
+                                                   const EnsembleCheckpointing<3>&,
+                                                   const SampleStabilitySink&);
 
 }  // namespace granrheo::protocol

@@ -49,18 +49,21 @@ struct EnsembleCheckpointing {
 using SampleRowSink = std::function<void(int sample, const OutputRow& row)>;
 using SamplePreparedSink = std::function<void(int sample, const SampleResult& prepared)>;
 using SampleFrameSink = std::function<void(int sample, const Frame& frame)>;
+using SampleStabilitySink = std::function<void(int sample, const StabilityCheck& check)>;
 
 // Runs the samples; `progress` reports sample 0 only. A sample that fails keeps its rows and
 // its error message; the others run on. `frames` gets the Frames of every sample (every
 // run.trajectory_every steps), tagged with the sample index like `rows`. `rows` and `frames`
-// get only what this session produces (not a resumed sample's earlier rows).
+// get only what this session produces (not a resumed sample's earlier rows). `stability` gets
+// each sample's stability check before its first step (run_oscillatory).
 template <int D>
 std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& run, int samples,
                                        const SampleRowSink& rows,
                                        const SamplePreparedSink& prepared,
                                        const ProgressSink& progress,
                                        const SampleFrameSink& frames = {},
-                                       const EnsembleCheckpointing<D>& checkpointing = {});
+                                       const EnsembleCheckpointing<D>& checkpointing = {},
+                                       const SampleStabilitySink& stability = {});
 
 // The ensemble average <.> of paper eq. (7), row by row (all samples share the row times):
 // stresses, pressure, energies and contact numbers are averaged in sample order; the rattler

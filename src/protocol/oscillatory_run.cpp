@@ -73,9 +73,45 @@ const std::atomic<int> kNeverStop{0};
 }  // namespace
 
 template <int D>
+StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n) {
+  Particles<D>& particles = simulation.particles;
+  // The step sets the time and the image shifts again before it uses them.
+  simulation.boundary.set_time(time_at(n, run.dt));
+  simulation.list.update_images(simulation.boundary);
+  StabilityCheck check;
+  check.checked = true;
+  // A list due for a rebuild may miss contacts: fewer contacts only lower L's eigenvalues, so
+  // the lower bound holds, the upper one not.
+  check.upper_bound_valid = !simulation.list.needs_rebuild();
+  {
+    ContactSet<D> contacts;
+    std::array<std::vector<double>, D> scratch;
+    MutableArrays<D> acceleration;
+    for (int d = 0; d < D; ++d) {
+      scratch[d].resize(particles.size());
+      acceleration[d] = scratch[d].data();
+    }
+    contacts.find_and_apply_at_rest(particles, simulation.list, simulation.integrator.law(),
+                                    acceleration);
+    scratch = {};
+    check.spectrum = contact_spectrum<D>(particles.size(), contacts);
+  }
+  const double mass = particles.mass;
+  check.eigenvalue_limit =
+      stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, run.velocity_corrections);
+  const double damping_dt_per_eigenvalue = run.eta * run.dt / mass;
+  check.damping_dt_lower = damping_dt_per_eigenvalue * check.spectrum.lower;
+  check.damping_dt_upper = damping_dt_per_eigenvalue * check.spectrum.upper;
+  check.damping_dt_limit = damping_dt_per_eigenvalue * check.eigenvalue_limit;
+  check.largest_stable_dt =
+      largest_stable_dt(check.spectrum.lower, run.k, run.eta, mass, run.velocity_corrections);
+  return check;
+}
+
+template <int D>
 RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink& sink,
                          const ProgressSink& progress, const FrameSink& frames,
-                         const Checkpointing<D>& checkpointing) {
+                         const Checkpointing<D>& checkpointing, const StabilitySink& stability) {
   const OscillatoryStrain strain = run.strain;
   LeesEdwards<D> boundary(
       packing.box, [strain](double t) { return strain.strain(t); },
@@ -92,6 +128,10 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
   RunStats stats;
   stats.steps = steps;
   stats.first_step = first_step;
+  if (first_step < steps) {
+    stats.stability = check_stability(simulation, run, first_step);
+    if (stability) stability(stats.stability);
+  }
   const double earlier_wall_time_s = state.wall_time_s;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
@@ -193,10 +233,12 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
 }
 
 template RunStats run_oscillatory<2>(Packing<2>, const ShearRun&, const RowSink&,
-                                     const ProgressSink&, const FrameSink&,
-                                     const Checkpointing<2>&);
+                                     const ProgressSink&, const FrameSink&, const Checkpointing<2>&,
+                                     const StabilitySink&);
 template RunStats run_oscillatory<3>(Packing<3>, const ShearRun&, const RowSink&,
-                                     const ProgressSink&, const FrameSink&,
-                                     const Checkpointing<3>&);
+                                     const ProgressSink&, const FrameSink&, const Checkpointing<3>&,
+                                     const StabilitySink&);
+template StabilityCheck check_stability<2>(Simulation<2>&, const ShearRun&, Step);
+template StabilityCheck check_stability<3>(Simulation<3>&, const ShearRun&, Step);
 
 }  // namespace granrheo::protocol

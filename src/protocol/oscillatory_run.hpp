@@ -11,6 +11,7 @@
 #include <span>
 
 #include "core/time.hpp"
+#include "integrate/stability.hpp"
 #include "observe/contacts.hpp"
 #include "observe/stress.hpp"
 #include "protocol/oscillatory_strain.hpp"
@@ -84,6 +85,8 @@ struct RunStats {
   std::int64_t neighbor_builds = 0;
   double shear_stress_max_last_cycle = 0.0;
   double shear_stress_min_last_cycle = 0.0;
+  // The linear stability of the integrator on the contacts where this session started.
+  StabilityCheck stability;
 };
 
 // A run that produced non-finite values or overlaps beyond half a diameter.
@@ -130,14 +133,24 @@ Step auto_output_every(const ShearRun& run, double rows_per_cycle = 1000.0);
 using RowSink = std::function<void(const OutputRow&)>;
 using ProgressSink = std::function<void(const Progress&)>;
 using FrameSink = std::function<void(const Frame&)>;
+using StabilitySink = std::function<void(const StabilityCheck&)>;
 
 // `frames` is called every run.trajectory_every steps, from step 0 (never when either is unset;
 // it then costs nothing). With `checkpointing.restore`, the run continues from the restored
 // step; `packing` must then hold the checkpoint's grains and box (the simulation is assembled
-// from them before its state is replaced).
+// from them before its state is replaced). Before the first step the integrator's stability
+// is checked on the contacts of the starting configuration (check_stability) and handed to
+// `stability`, then kept in RunStats.
 template <int D>
 RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink& sink,
                          const ProgressSink& progress, const FrameSink& frames = {},
-                         const Checkpointing<D>& checkpointing = {});
+                         const Checkpointing<D>& checkpointing = {},
+                         const StabilitySink& stability = {});
+
+// The stability of `run`'s integrator on the contacts of `simulation` at step n: its contacts
+// are found again at r_n with a scratch contact set (the simulation's own state is left as it
+// is), and their spectrum is compared with the scheme's limit (integrate/stability.hpp).
+template <int D>
+StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n);
 
 }  // namespace granrheo::protocol

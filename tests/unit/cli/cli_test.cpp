@@ -79,6 +79,36 @@ TEST(Cli, SmallRunWritesTheOutputFiles) {
   EXPECT_EQ(read_file(again / "timeseries.csv"), csv);
 }
 
+// The stability check before the first step (integrate/stability.hpp): the paper's 3D packing
+// has a stiffest contact mode with c dt ~ 1.4 at dt = 0.2 (lambda ~ 7; docs/physics.md), above
+// the predictor's limit (~0.95) and below that of one correction (~1.83).
+TEST(Cli, WarnsWhenTheIntegratorIsUnstableOnThePacking) {
+  const fs::path corrected = scratch("stable");
+  const fs::path predictor = scratch("unstable");
+  const fs::path err = fs::temp_directory_path() / "granrheo_cli_stability.err";
+  ASSERT_EQ(granrheo(kSmallRun + " --out " + corrected.string(), err).exit_code, 0);
+  EXPECT_EQ(read_file(err).find("unstable"), std::string::npos);
+  const auto stable = nlohmann::json::parse(read_file(corrected / "summary.json"))["stability"];
+  EXPECT_EQ(stable["verdict"], "estimated stable");
+  EXPECT_GT(stable["damping_dt_lower_bound"].get<double>(), 0.95);
+  EXPECT_LT(stable["damping_dt_lower_bound"].get<double>(),
+            stable["damping_dt_limit"].get<double>());
+
+  ASSERT_EQ(
+      granrheo(kSmallRun + " --set integrator.velocity_corrections=0 --out " + predictor.string(),
+               err)
+          .exit_code,
+      0);
+  // A warning, even with --quiet, naming the remedy.
+  EXPECT_NE(read_file(err).find("unstable on this packing"), std::string::npos);
+  EXPECT_NE(read_file(err).find("velocity_corrections = 1"), std::string::npos);
+  const auto unstable = nlohmann::json::parse(read_file(predictor / "summary.json"))["stability"];
+  EXPECT_EQ(unstable["verdict"], "unstable");
+  // The same packing: the same contacts and bounds; only the scheme's limit differs.
+  EXPECT_EQ(unstable["eigenvalue_lower_bound"], stable["eigenvalue_lower_bound"]);
+  EXPECT_LT(unstable["damping_dt_limit"].get<double>(), 1.0);
+}
+
 TEST(Cli, OutputIsIdenticalForOneAndTwoThreads) {
   const fs::path one = scratch("threads1");
   const fs::path two = scratch("threads2");

@@ -80,16 +80,21 @@ const std::string kRun =
     "--set output.checkpoint_every=20";
 
 // summary.json without what depends on the machine and the sessions (timings, threads).
+// The summary without what depends on the session: timings, threads, and the stability check,
+// made where the session started (checked to be there).
 nlohmann::json physics_of(const fs::path& summary_path) {
   nlohmann::json summary = nlohmann::json::parse(read_file(summary_path));
+  EXPECT_EQ(summary["stability"]["step"], summary["resumed_from_step"]);
   for (const char* key : {"wall_time_total_s", "wall_time_s", "steps_per_s", "particle_steps_per_s",
-                          "threads", "resumed_from_step"}) {
+                          "threads", "resumed_from_step", "stability"}) {
     summary.erase(key);
   }
   summary["config"]["output"].erase("dir");
   summary["preparation"].erase("wall_time_s");
   for (auto& sample : summary["sample_results"]) {
+    EXPECT_TRUE(sample["stability"].contains("verdict"));
     sample.erase("wall_time_s");
+    sample.erase("stability");
     sample["preparation"].erase("wall_time_s");
   }
   return summary;

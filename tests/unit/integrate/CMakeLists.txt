@@ -1,3 +1,5 @@
 granrheo_add_test(test_integrate unit
-  SOURCES contact_forces_test.cpp sllod_order_test.cpp reference_run_test.cpp
-  LIBS granrheo::protocol)
+  SOURCES contact_forces_test.cpp sllod_order_test.cpp reference_run_test.cpp stability_test.cpp
+  # granrheo::analysis for Eigen (and its GCC 12 warning setting): the stability test's dense
+  # eigensolver oracle.
+  LIBS granrheo::protocol granrheo::analysis)

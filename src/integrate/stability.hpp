@@ -1,0 +1,144 @@
+// Linear stability of the integrator (integrate/sllod_leapfrog.hpp) on a packing's contacts.
+//
+// Linearised about a configuration, the normal spring-dashpot contacts (paper eqs. 1-2) give
+//   m d^2x/dt^2 = -k L x - eta L dx/dt,
+//   L = sum over contacts (e_i - e_j)(e_i - e_j)^T (x) n_ij n_ij^T,
+// the geometric part of the stiffness, -(f_ij / |r_ij|)(1 - n_ij n_ij^T), left out: it is of the
+// order of the overlap (~1e-2 k in the paper's packings) and only softens. L is symmetric and
+// positive semi-definite, so each eigenvector of L is a mode with eigenvalue lambda >= 0 obeying
+//   x'' = -omega^2 x - c x',   omega^2 = k lambda / m,   c = eta lambda / m.
+// One step of the scheme maps (x_n, v_{n-1/2}, a_{n-1}) of a mode linearly to the next
+// (step_map); the mode stays bounded when the map's spectral radius is at most 1. For the dashpot
+// alone this gives c dt < 1 with the predictor alone and c dt < 2 with one correction; for the
+// spring alone the leapfrog bound omega dt < 2 (tests/unit/integrate/stability_test.cpp derives
+// them). A packing is stable when every eigenvalue of L lies below the smallest unstable lambda
+// (stable_eigenvalue_limit). The SLLOD term couples a mode to the shear only at the strain rate,
+// which is small against c here (1e-2 against ~1), and is left out.
+//
+// The largest eigenvalue of L is bracketed (contact_spectrum): from below by the Rayleigh
+// quotient of a power iteration (any vector's quotient is a lower bound), from above by
+// max over contacts (Z_i + Z_j): L <= L_graph (x) 1 because n n^T <= 1, and the largest
+// eigenvalue of a graph Laplacian is at most the largest d_i + d_j over its edges (Anderson &
+// Morley, Linear Multilinear Algebra 18, 141 (1985); parallel edges counted in the degrees).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "integrate/contact_forces.hpp"
+
+namespace granrheo {
+
+// One step of the scheme with `corrections` velocity corrections for the mode
+// x'' = -omega^2 x - c x', in units of the step: spring = (omega dt)^2, damping = c dt. Acts on
+// (x_n, dt v_{n-1/2}, dt^2 a_{n-1}); row-major 3x3.
+std::array<double, 9> step_map(double spring, double damping, int corrections);
+
+// Largest modulus of step_map's eigenvalues: the factor by which the mode grows per step.
+double step_map_spectral_radius(double spring, double damping, int corrections);
+
+// The smallest eigenvalue lambda of L (above) whose mode the scheme amplifies, for time step
+// dt, spring constant k, dashpot eta and grain mass m: modes with a smaller eigenvalue stay
+// bounded. Found on a geometric grid of ratio 1.01 from lambda with c dt = 1e-6, then by
+// bisection (an unstable window narrower than the grid's step below the first could be missed).
+double stable_eigenvalue_limit(double dt, double k, double eta, double mass, int corrections);
+
+// The largest dt for which a mode of eigenvalue `lambda` stays bounded (bisection as above).
+double largest_stable_dt(double lambda, double k, double eta, double mass, int corrections);
+
+// Bounds on the largest eigenvalue of L for a set of contacts.
+struct ContactSpectrum {
+  double lower = 0.0;  // Rayleigh quotient of the power iteration's last vector
+  double upper = 0.0;  // max over contacts (Z_i + Z_j)
+  int iterations = 0;
+  std::uint64_t contacts = 0;
+};
+
+// Power iteration on L over the contacts of `contacts` (found by its last first evaluation),
+// from a fixed pseudo-random start (the same bits every time), until the quotient changes by
+// less than `tolerance` relative over one iteration or after `max_iterations`. Serial; the
+// scratch is two vectors and one count per grain.
+template <int D>
+ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contacts,
+                                 int max_iterations = 300, double tolerance = 1e-6) {
+  ContactSpectrum spectrum;
+  std::vector<std::uint32_t> degree(grains, 0);
+  contacts.for_each_contact(grains,
+                            [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&) {
+                              ++degree[i];
+                              ++degree[j];
+                              ++spectrum.contacts;
+                            });
+  contacts.for_each_contact(
+      grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&) {
+        spectrum.upper = std::max(spectrum.upper, static_cast<double>(degree[i] + degree[j]));
+      });
+  if (spectrum.contacts == 0) return spectrum;
+  degree = {};
+  // x_{k+1} = x_k * 6364136223846793005 + 1442695040888963407 (Knuth's MMIX LCG): a start with
+  // a component along every mode, reproducible on any platform.
+  std::vector<double> vector(grains * D), image(grains * D);
+  std::uint64_t state = 1;
+  for (double& value : vector) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    value = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+  }
+  double previous = 0.0;
+  for (int iteration = 1; iteration <= max_iterations; ++iteration) {
+    std::fill(image.begin(), image.end(), 0.0);
+    // image = L vector: each contact adds ((v_i - v_j) . n) n to i and subtracts it from j.
+    contacts.for_each_contact(
+        grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>& normal) {
+          double projection = 0.0;
+          for (int d = 0; d < D; ++d) {
+            projection += (vector[i * D + d] - vector[j * D + d]) * normal[d];
+          }
+          for (int d = 0; d < D; ++d) {
+            image[i * D + d] += projection * normal[d];
+            image[j * D + d] -= projection * normal[d];
+          }
+        });
+    double numerator = 0.0, norm_squared = 0.0, image_squared = 0.0;
+    for (std::size_t a = 0; a < vector.size(); ++a) {
+      numerator += vector[a] * image[a];
+      norm_squared += vector[a] * vector[a];
+      image_squared += image[a] * image[a];
+    }
+    if (image_squared == 0.0) break;
+    const double quotient = numerator / norm_squared;
+    spectrum.lower = std::max(spectrum.lower, quotient);
+    spectrum.iterations = iteration;
+    if (std::abs(quotient - previous) <= tolerance * quotient) break;
+    previous = quotient;
+    const double scale = 1.0 / std::sqrt(image_squared);
+    for (std::size_t a = 0; a < vector.size(); ++a) vector[a] = image[a] * scale;
+  }
+  return spectrum;
+}
+
+// What a run learns about its stability before it starts. c dt = eta lambda dt / m of a mode.
+struct StabilityCheck {
+  ContactSpectrum spectrum;
+  double eigenvalue_limit = 0.0;   // stable_eigenvalue_limit of the run's scheme
+  double damping_dt_lower = 0.0;   // c dt with lambda = spectrum.lower
+  double damping_dt_upper = 0.0;   // c dt with lambda = spectrum.upper
+  double damping_dt_limit = 0.0;   // c dt with lambda = eigenvalue_limit
+  double largest_stable_dt = 0.0;  // largest_stable_dt for lambda = spectrum.lower
+  bool upper_bound_valid = true;   // false: the list was due for a rebuild, contacts may be
+                                   // missing (the lower bound still holds)
+  bool checked = false;            // false: no check was made (a run with no step left)
+  // "stable": even the upper bound is below the limit; "unstable": the lower bound is at or
+  // above it (the run will heat its packing); "estimated stable": between the two.
+  const char* verdict() const {
+    if (!checked) return "not checked";
+    if (spectrum.contacts == 0) return "stable";
+    if (spectrum.lower >= eigenvalue_limit) return "unstable";
+    if (upper_bound_valid && spectrum.upper < eigenvalue_limit) return "stable";
+    return "estimated stable";
+  }
+};
+
+}  // namespace granrheo

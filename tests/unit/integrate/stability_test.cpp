@@ -1,0 +1,190 @@
+// The integrator's stability analysis (integrate/stability.hpp): the scheme's limits against
+// those derived by hand, and the contact spectrum against a dense eigensolver.
+#include "integrate/stability.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+#include "../../physics/support.hpp"
+#include "protocol/preparation.hpp"
+#include "space/lees_edwards.hpp"
+
+namespace granrheo {
+namespace {
+
+// Dashpot alone (k = 0), h = c dt, on (dt v_{n-1/2}, dt^2 a_{n-1}); the position only adds the
+// free mode's eigenvalue 1.
+//   predictor alone: A = -h (U + B/2): map [[1 - h, -h/2], [-h, -h/2]], trace 1 - 3h/2,
+//     determinant -h/2; Jury's conditions for x^2 - T x + D: |D| < 1, 1 - T + D > 0 and
+//     1 + T + D = 2 - 2h > 0, so h < 1;
+//   one correction: A = -h (U + A0/2), A0 = -h (U + B/2): trace 1 - h + 3h^2/4, determinant
+//     h^2/4, 1 - T + D = h - h^2/2 > 0, so h < 2.
+TEST(StepMap, DashpotAloneLimitsDerivedByHand) {
+  const double dt = 0.2, eta = 1.0, mass = 1.0;
+  // The limit is where an eigenvalue reaches modulus 1: to the bisection's and the
+  // eigensolver's precision (a double root at the limit of one correction, ~1e-8).
+  EXPECT_NEAR(stable_eigenvalue_limit(dt, 0.0, eta, mass, 0) * eta * dt / mass, 1.0, 1e-6);
+  EXPECT_NEAR(stable_eigenvalue_limit(dt, 0.0, eta, mass, 1) * eta * dt / mass, 2.0, 1e-6);
+}
+
+// Spring alone: the forces do not depend on velocity, so every number of corrections is the
+// leapfrog, stable for omega dt < 2 (Hairer, Lubich & Wanner, Acta Numerica 12 (2003) 399).
+TEST(StepMap, SpringAloneIsTheLeapfrogLimit) {
+  const double dt = 0.2, k = 1.0, mass = 1.0;
+  for (int corrections = 0; corrections <= 2; ++corrections) {
+    const double lambda = stable_eigenvalue_limit(dt, k, 0.0, mass, corrections);
+    EXPECT_NEAR(std::sqrt(k * lambda / mass) * dt, 2.0, 1e-5) << corrections;
+  }
+}
+
+// The predictor alone, dashpot alone at h = 1/2: the eigenvalues of the 2x2 map above solve
+// x^2 - x/4 - 1/4 = 0, x = (1/4 +- sqrt(17/16)) / 2; with a weak spring (omega dt)^2 = 1e-12 the
+// free mode's eigenvalue 1 moves by ~1e-12 only, so the radius is that 1.
+TEST(StepMap, MapHasTheEigenvaluesDerivedByHand) {
+  const std::array<double, 9> map = step_map(0.0, 0.5, 0);
+  // Rows: X' = X + U', U' = U + A, B' = A, with A = -h (U + B/2).
+  EXPECT_DOUBLE_EQ(map[0], 1.0);
+  EXPECT_DOUBLE_EQ(map[1], 0.5);
+  EXPECT_DOUBLE_EQ(map[2], -0.25);
+  EXPECT_DOUBLE_EQ(map[4], 0.5);
+  EXPECT_DOUBLE_EQ(map[7], -0.5);
+  EXPECT_DOUBLE_EQ(map[8], -0.25);
+  Eigen::Matrix2d velocity_block;
+  velocity_block << map[4], map[5], map[7], map[8];
+  const auto eigenvalues = Eigen::EigenSolver<Eigen::Matrix2d>(velocity_block).eigenvalues();
+  const double root = std::sqrt(17.0 / 16.0);
+  const double largest = std::max(std::abs(eigenvalues[0]), std::abs(eigenvalues[1]));
+  EXPECT_NEAR(largest, (0.25 + root) / 2.0, 1e-14);
+  EXPECT_NEAR(step_map_spectral_radius(1e-12, 0.5, 0), 1.0, 1e-9);
+}
+
+// The paper's parameters (k = eta = m = 1, dt = 0.2): for a mode of eigenvalue lambda,
+// (omega dt)^2 = 0.04 lambda and c dt = 0.2 lambda; the spring lowers the dashpot's limits
+// (c dt 1 and 2) a little.
+TEST(StepMap, PaperParametersLieBelowTheDashpotLimits) {
+  const double predictor = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 0) * 0.2;
+  const double corrected = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 1) * 0.2;
+  EXPECT_GT(predictor, 0.8);
+  EXPECT_LT(predictor, 1.0);
+  EXPECT_GT(corrected, 1.6);
+  EXPECT_LT(corrected, 2.0);
+  // largest_stable_dt inverts the limit.
+  const double lambda = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 1);
+  EXPECT_NEAR(largest_stable_dt(lambda, 1.0, 1.0, 1.0, 1), 0.2, 1e-6);
+}
+
+// Contacts by trying every pair of a packing in a periodic box at zero strain (the oracle),
+// and L assembled densely from them.
+template <int D>
+Eigen::MatrixXd dense_contact_matrix(const protocol::Packing<D>& packing) {
+  const Particles<D>& grains = packing.particles;
+  const std::size_t n = grains.size();
+  Eigen::MatrixXd matrix =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n * D), static_cast<Eigen::Index>(n * D));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      std::array<double, D> separation;
+      double squared = 0.0;
+      for (int d = 0; d < D; ++d) {
+        const double length = packing.box.length[d];
+        double s = grains.position[d][i] - grains.position[d][j];
+        s -= length * std::round(s / length);
+        separation[d] = s;
+        squared += s * s;
+      }
+      const double contact = grains.radius[i] + grains.radius[j];
+      if (squared >= contact * contact) continue;
+      for (int a = 0; a < D; ++a) {
+        for (int b = 0; b < D; ++b) {
+          const double block = separation[a] * separation[b] / squared;
+          const auto ia = static_cast<Eigen::Index>(i * D + a);
+          const auto ib = static_cast<Eigen::Index>(i * D + b);
+          const auto ja = static_cast<Eigen::Index>(j * D + a);
+          const auto jb = static_cast<Eigen::Index>(j * D + b);
+          matrix(ia, ib) += block;
+          matrix(ja, jb) += block;
+          matrix(ia, jb) -= block;
+          matrix(ja, ib) -= block;
+        }
+      }
+    }
+  }
+  return matrix;
+}
+
+template <int D>
+void expect_spectrum_brackets_largest_eigenvalue(double phi) {
+  auto spec = testing::paper_mix(D == 2 ? 120 : 200, phi, 7);
+  spec.fire.force_tolerance = 1e-8;
+  spec.fire.max_iterations = 100000;
+  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
+  LeesEdwards<D> boundary = LeesEdwards<D>::periodic(packing.box);
+  boundary.set_time(0.0);
+  list.build(packing.particles, boundary);
+  list.update_images(boundary);
+  ContactSet<D> contacts;
+  std::array<std::vector<double>, D> scratch;
+  MutableArrays<D> acceleration;
+  for (int d = 0; d < D; ++d) {
+    scratch[d].assign(packing.particles.size(), 0.0);
+    acceleration[d] = scratch[d].data();
+  }
+  contacts.find_and_apply_at_rest(packing.particles, list, contact::spring_dashpot(1.0, 1.0),
+                                  acceleration);
+  const ContactSpectrum spectrum =
+      contact_spectrum<D>(packing.particles.size(), contacts, 5000, 1e-13);
+  const Eigen::VectorXd eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+                                          dense_contact_matrix(packing), Eigen::EigenvaluesOnly)
+                                          .eigenvalues();
+  const double largest = eigenvalues.maxCoeff();
+  std::cout << "[spectrum] D=" << D << " contacts=" << spectrum.contacts << " exact=" << largest
+            << " lower=" << spectrum.lower << " upper=" << spectrum.upper
+            << " iterations=" << spectrum.iterations << "\n";
+  ASSERT_GT(spectrum.contacts, packing.particles.size());  // jammed: Z > 2
+  // A Rayleigh quotient never exceeds the largest eigenvalue (to round-off), and the power
+  // iteration, run to a change of 1e-13, has reached it to a part in 1e4 on these networks.
+  EXPECT_LE(spectrum.lower, largest * (1.0 + 1e-12));
+  EXPECT_GE(spectrum.lower, largest * (1.0 - 1e-4));
+  EXPECT_GE(spectrum.upper, largest);
+}
+
+TEST(ContactSpectrum, BracketsTheLargestEigenvalue2D) {
+  expect_spectrum_brackets_largest_eigenvalue<2>(0.86);
+}
+TEST(ContactSpectrum, BracketsTheLargestEigenvalue3D) {
+  expect_spectrum_brackets_largest_eigenvalue<3>(0.7);
+}
+
+TEST(ContactSpectrum, NoContactsNoEigenvalue) {
+  auto particles = testing::grains_at<3>({{1.0, 1.0, 1.0}, {5.0, 5.0, 5.0}}, {0.5, 0.5});
+  VerletList<3> list(1.0, 0.3);
+  LeesEdwards<3> boundary = LeesEdwards<3>::periodic(Box<3>::cube(10.0));
+  boundary.set_time(0.0);
+  list.build(particles, boundary);
+  list.update_images(boundary);
+  ContactSet<3> contacts;
+  std::array<std::vector<double>, 3> scratch;
+  MutableArrays<3> acceleration;
+  for (int d = 0; d < 3; ++d) {
+    scratch[d].assign(2, 0.0);
+    acceleration[d] = scratch[d].data();
+  }
+  contacts.find_and_apply_at_rest(particles, list, contact::spring_dashpot(1.0, 1.0), acceleration);
+  const ContactSpectrum spectrum = contact_spectrum<3>(2, contacts);
+  EXPECT_EQ(spectrum.contacts, 0u);
+  EXPECT_EQ(spectrum.lower, 0.0);
+  StabilityCheck check;
+  EXPECT_STREQ(check.verdict(), "not checked");
+  check.checked = true;
+  check.spectrum = spectrum;
+  check.eigenvalue_limit = 1.0;
+  EXPECT_STREQ(check.verdict(), "stable");
+}
+
+}  // namespace
+}  // namespace granrheo
