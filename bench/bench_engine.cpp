@@ -23,10 +23,24 @@
 //   BM_<System>ContactForcesObserved  the pair loop of an output step (with observables).
 //   BM_<System>NeighborBuild        VerletList::build alone (wrap, cell sort, list fill);
 //                                   counters particles_per_s, list_entries_per_grain.
+//   BM_<System>BareLoopAtRest       issue 5's limit: one spring-dashpot evaluation over a frozen
+//                                   half list (i, j and the image shift stored per pair, the
+//                                   contact test as a branch) plus a leapfrog kick and drift; no
+//                                   SLLOD, stress, rebuilds or velocity correction; on the
+//                                   packing at rest, where every step has the same contacts and
+//                                   the branch predictor learns them. particle_steps_per_s.
+//   BM_<System>BareLoopBranchFree   the same with every entry's square root and the force masked
+//                                   by the contact test: what a sheared run, whose contacts
+//                                   change, can expect of such a loop.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "protocol/oscillatory_strain.hpp"
 #include "protocol/preparation.hpp"
@@ -158,6 +172,84 @@ void BM_NeighborBuild(benchmark::State& state, double phi) {
       static_cast<double>(list.pair_entries()) / static_cast<double>(n);
 }
 
+// The frozen half list of the bare loop: per pair i, j and the image shift r_i - r_j - shift.
+template <int D>
+struct FrozenPairs {
+  std::vector<std::uint32_t> first, second;
+  std::array<std::vector<double>, D> shift;
+};
+
+template <int D>
+FrozenPairs<D> freeze_pairs(const protocol::Simulation<D>& simulation) {
+  FrozenPairs<D> pairs;
+  const VerletList<D>& list = simulation.list;
+  for (std::size_t i = 0; i < simulation.particles.size(); ++i) {
+    for (std::uint32_t entry = list.offsets()[i]; entry < list.offsets()[i + 1]; ++entry) {
+      pairs.first.push_back(static_cast<std::uint32_t>(i));
+      pairs.second.push_back(list.neighbors()[entry]);
+      for (int d = 0; d < D; ++d) {
+        pairs.shift[d].push_back(list.image_shifts()[d][list.images()[entry]]);
+      }
+    }
+  }
+  return pairs;
+}
+
+template <int D, bool Branch>
+void BM_BareLoop(benchmark::State& state, double phi) {
+  const std::int64_t n = state.range(0);
+  const protocol::Packing<D>& prepared = packing<D>(n, phi);
+  protocol::Simulation<D> simulation =
+      paper_simulation(prepared, LeesEdwards<D>::periodic(prepared.box));
+  const FrozenPairs<D> pairs = freeze_pairs(simulation);
+  Particles<D>& grains = simulation.particles;
+  const double k = 1.0, eta = 1.0;
+  const std::size_t count = grains.size();
+  const std::size_t entries = pairs.first.size();
+  const double* radius = grains.radius.data();
+  Step steps = 0;
+  for (auto _ : state) {
+    for (int d = 0; d < D; ++d)
+      std::fill(grains.acceleration[d].begin(), grains.acceleration[d].end(), 0.0);
+    for (std::size_t p = 0; p < entries; ++p) {
+      const std::uint32_t i = pairs.first[p], j = pairs.second[p];
+      std::array<double, D> separation;
+      double squared = 0.0;
+      for (int d = 0; d < D; ++d) {
+        separation[d] = grains.position[d][i] - grains.position[d][j] - pairs.shift[d][p];
+        squared += separation[d] * separation[d];
+      }
+      const double contact = radius[i] + radius[j];
+      const bool touching = squared < contact * contact;
+      if constexpr (Branch) {
+        if (!touching) continue;
+      }
+      const double distance = std::sqrt(squared);
+      double normal_velocity = 0.0;
+      for (int d = 0; d < D; ++d) {
+        normal_velocity += (grains.velocity[d][i] - grains.velocity[d][j]) * separation[d];
+      }
+      normal_velocity /= distance;
+      // paper eqs. (1)-(2), with m = 1; masked to zero for a pair out of contact.
+      double magnitude = (k * (contact - distance) - eta * normal_velocity) / distance;
+      if constexpr (!Branch) magnitude = touching ? magnitude : 0.0;
+      for (int d = 0; d < D; ++d) {
+        grains.acceleration[d][i] += magnitude * separation[d];
+        grains.acceleration[d][j] -= magnitude * separation[d];
+      }
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      for (int d = 0; d < D; ++d) {
+        grains.velocity[d][i] += kDt * grains.acceleration[d][i];
+        grains.position[d][i] += kDt * grains.velocity[d][i];
+      }
+    }
+    ++steps;
+    benchmark::ClobberMemory();
+  }
+  set_step_counters(state, n, steps, 0);
+}
+
 template <int D>
 void register_system(const std::string& system, double phi, std::int64_t n) {
   auto add = [&](const std::string& name, auto&& function) {
@@ -179,6 +271,8 @@ void register_system(const std::string& system, double phi, std::int64_t n) {
   add("ContactForcesObserved",
       [phi](benchmark::State& state) { BM_ContactForces<D, true>(state, phi); });
   add("NeighborBuild", [phi](benchmark::State& state) { BM_NeighborBuild<D>(state, phi); });
+  add("BareLoopAtRest", [phi](benchmark::State& state) { BM_BareLoop<D, true>(state, phi); });
+  add("BareLoopBranchFree", [phi](benchmark::State& state) { BM_BareLoop<D, false>(state, phi); });
 }
 
 }  // namespace
