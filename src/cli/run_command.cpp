@@ -159,27 +159,44 @@ nlohmann::json stability_json(const StabilityCheck& check, Step step) {
           {"damping_dt_lower_bound", check.damping_dt_lower},
           {"damping_dt_upper_bound", check.damping_dt_upper},
           {"damping_dt_limit", check.damping_dt_limit},
+          {"damping_dt_limit_one_correction", check.damping_dt_limit_one_correction},
           {"largest_stable_dt_estimate", check.largest_stable_dt}};
+}
+
+// A lower bound printed rounded down (and an upper one rounded up), to three decimals; the
+// 1e-9 keeps a value within round-off of a decimal from moving a step.
+std::string rounded_down(double value) {
+  return fmt::format("{:.3f}", std::floor(value * 1e3 + 1e-9) / 1e3);
+}
+std::string rounded_up(double value) {
+  return fmt::format("{:.3f}", std::ceil(value * 1e3 - 1e-9) / 1e3);
 }
 
 std::string stability_message(const StabilityCheck& check, int velocity_corrections) {
   const std::string verdict = check.verdict();
   if (verdict == "unstable") {
+    // The default, one correction, is suggested; its limit at this dt is in the check.
+    const std::string other_scheme =
+        velocity_corrections != 1 && check.damping_dt_lower < check.damping_dt_limit_one_correction
+            ? "integrator.velocity_corrections = 1 (stable up to c dt = " +
+                  rounded_down(check.damping_dt_limit_one_correction) + ") or "
+            : "";
     return fmt::format(
-        "the integrator is unstable on this packing: its stiffest contact mode has c dt >= {:.3g} "
-        "(eta lambda dt / m, lambda >= {:.3g} from {} contacts), and the scheme with "
-        "velocity_corrections = {} amplifies every mode above c dt = {:.3g}: the run will heat "
-        "and unjam the packing (docs/physics.md). Use integrator.velocity_corrections = 1 or "
-        "integrator.dt <= {:.3g}",
-        check.damping_dt_lower, check.spectrum.lower, check.spectrum.contacts, velocity_corrections,
-        check.damping_dt_limit, check.largest_stable_dt);
+        "the integrator is unstable on this packing: its stiffest contact mode has c dt >= {} "
+        "(eta lambda dt / m, lambda >= {} from {} contacts), and the scheme with "
+        "velocity_corrections = {} amplifies every mode above c dt = {}: the run will heat and "
+        "unjam the packing (docs/physics.md). Use {}integrator.dt < {} (at most: the bound on "
+        "lambda is a lower one)",
+        rounded_down(check.damping_dt_lower), rounded_down(check.spectrum.lower),
+        check.spectrum.contacts, velocity_corrections, rounded_down(check.damping_dt_limit),
+        other_scheme, rounded_down(check.largest_stable_dt));
   }
   return fmt::format(
-      "stability {}: stiffest contact mode c dt = {:.3g} to {}, the scheme's limit with "
-      "velocity_corrections = {} is {:.3g}",
-      verdict, check.damping_dt_lower,
-      check.upper_bound_valid ? fmt::format("{:.3g}", check.damping_dt_upper) : "unknown",
-      velocity_corrections, check.damping_dt_limit);
+      "stability {}: stiffest contact mode c dt = {} to {}, the scheme's limit with "
+      "velocity_corrections = {} is {}",
+      verdict, rounded_down(check.damping_dt_lower),
+      check.upper_bound_valid ? rounded_up(check.damping_dt_upper) : "unknown",
+      velocity_corrections, rounded_down(check.damping_dt_limit));
 }
 
 // Rheology of each sample and of the ensemble mean: analysis.csv, lissajous.csv, summary.json.
@@ -510,7 +527,19 @@ int run_dimension(const io::Config& config, const RunOptions& options) {
   summary["status"] = failed == 0 ? "completed" : "failed";
   summary["sample_results"] = per_sample;
   summary["preparation"] = per_sample.front()["preparation"];
-  summary["stability"] = per_sample.front()["stability"];
+  // The sample whose stiffest mode lies closest to (or furthest beyond) the limit.
+  std::size_t worst = 0;
+  auto margin = [&](std::size_t k) {
+    const StabilityCheck& check = results[k].stats.stability;
+    return check.checked && check.eigenvalue_limit > 0.0
+               ? check.spectrum.lower / check.eigenvalue_limit
+               : -1.0;
+  };
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    if (margin(k) > margin(worst)) worst = k;
+  }
+  summary["stability"] = per_sample[worst]["stability"];
+  summary["stability"]["seed"] = results[worst].seed;
   // Throughput of the time stepping (preparation excluded), all samples together.
   const double particle_steps = static_cast<double>(steps) * static_cast<double>(config.system.n) *
                                 static_cast<double>(samples - failed);

@@ -4,7 +4,8 @@
 //   m d^2x/dt^2 = -k L x - eta L dx/dt,
 //   L = sum over contacts (e_i - e_j)(e_i - e_j)^T (x) n_ij n_ij^T,
 // the geometric part of the stiffness, -(f_ij / |r_ij|)(1 - n_ij n_ij^T), left out: it is of the
-// order of the overlap (~1e-2 k in the paper's packings) and only softens. L is symmetric and
+// order of the overlap (~1e-2 k in the paper's packings) and only softens (with it, stiffness
+// and damping would no longer share their eigenvectors, a change of that order). L is symmetric and
 // positive semi-definite, so each eigenvector of L is a mode with eigenvalue lambda >= 0 obeying
 //   x'' = -omega^2 x - c x',   omega^2 = k lambda / m,   c = eta lambda / m.
 // One step of the scheme maps (x_n, v_{n-1/2}, a_{n-1}) of a mode linearly to the next
@@ -80,21 +81,21 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
   degree = {};
   // x_{k+1} = x_k * 6364136223846793005 + 1442695040888963407 (Knuth's MMIX LCG): a start with
   // a component along every mode, reproducible on any platform.
-  std::vector<double> vector(grains * D), image(grains * D);
+  std::vector<double> iterate(grains * D), image(grains * D);
   std::uint64_t state = 1;
-  for (double& value : vector) {
+  for (double& value : iterate) {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     value = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
   }
   double previous = 0.0;
   for (int iteration = 1; iteration <= max_iterations; ++iteration) {
     std::fill(image.begin(), image.end(), 0.0);
-    // image = L vector: each contact adds ((v_i - v_j) . n) n to i and subtracts it from j.
+    // image = L iterate: each contact adds ((v_i - v_j) . n) n to i and subtracts it from j.
     contacts.for_each_contact(
         grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>& normal) {
           double projection = 0.0;
           for (int d = 0; d < D; ++d) {
-            projection += (vector[i * D + d] - vector[j * D + d]) * normal[d];
+            projection += (iterate[i * D + d] - iterate[j * D + d]) * normal[d];
           }
           for (int d = 0; d < D; ++d) {
             image[i * D + d] += projection * normal[d];
@@ -102,9 +103,9 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
           }
         });
     double numerator = 0.0, norm_squared = 0.0, image_squared = 0.0;
-    for (std::size_t a = 0; a < vector.size(); ++a) {
-      numerator += vector[a] * image[a];
-      norm_squared += vector[a] * vector[a];
+    for (std::size_t a = 0; a < iterate.size(); ++a) {
+      numerator += iterate[a] * image[a];
+      norm_squared += iterate[a] * iterate[a];
       image_squared += image[a] * image[a];
     }
     if (image_squared == 0.0) break;
@@ -114,7 +115,7 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
     if (std::abs(quotient - previous) <= tolerance * quotient) break;
     previous = quotient;
     const double scale = 1.0 / std::sqrt(image_squared);
-    for (std::size_t a = 0; a < vector.size(); ++a) vector[a] = image[a] * scale;
+    for (std::size_t a = 0; a < iterate.size(); ++a) iterate[a] = image[a] * scale;
   }
   return spectrum;
 }
@@ -126,7 +127,9 @@ struct StabilityCheck {
   double damping_dt_lower = 0.0;   // c dt with lambda = spectrum.lower
   double damping_dt_upper = 0.0;   // c dt with lambda = spectrum.upper
   double damping_dt_limit = 0.0;   // c dt with lambda = eigenvalue_limit
-  double largest_stable_dt = 0.0;  // largest_stable_dt for lambda = spectrum.lower
+  double largest_stable_dt = 0.0;  // largest_stable_dt for lambda = spectrum.lower: an upper
+                                   // bound on the stable dt (lambda may be larger)
+  double damping_dt_limit_one_correction = 0.0;  // the default scheme's limit at this dt
   bool upper_bound_valid = true;   // false: the list was due for a rebuild, contacts may be
                                    // missing (the lower bound still holds)
   bool checked = false;            // false: no check was made (a run with no step left)
@@ -134,8 +137,7 @@ struct StabilityCheck {
   // above it (the run will heat its packing); "estimated stable": between the two.
   const char* verdict() const {
     if (!checked) return "not checked";
-    if (spectrum.contacts == 0) return "stable";
-    if (spectrum.lower >= eigenvalue_limit) return "unstable";
+    if (spectrum.contacts > 0 && spectrum.lower >= eigenvalue_limit) return "unstable";
     if (upper_bound_valid && spectrum.upper < eigenvalue_limit) return "stable";
     return "estimated stable";
   }

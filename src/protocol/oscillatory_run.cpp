@@ -103,6 +103,8 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
   check.damping_dt_lower = damping_dt_per_eigenvalue * check.spectrum.lower;
   check.damping_dt_upper = damping_dt_per_eigenvalue * check.spectrum.upper;
   check.damping_dt_limit = damping_dt_per_eigenvalue * check.eigenvalue_limit;
+  check.damping_dt_limit_one_correction =
+      damping_dt_per_eigenvalue * stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, 1);
   check.largest_stable_dt =
       largest_stable_dt(check.spectrum.lower, run.k, run.eta, mass, run.velocity_corrections);
   return check;

@@ -148,8 +148,10 @@ RunStats run_oscillatory(Packing<D> packing, const ShearRun& run, const RowSink&
                          const StabilitySink& stability = {});
 
 // The stability of `run`'s integrator on the contacts of `simulation` at step n: its contacts
-// are found again at r_n with a scratch contact set (the simulation's own state is left as it
-// is), and their spectrum is compared with the scheme's limit (integrate/stability.hpp).
+// are found again at r_n with a scratch contact set, and their spectrum is compared with the
+// scheme's limit (integrate/stability.hpp). It sets the boundary's time to t_n and refreshes the
+// list's image shifts, both of which step n sets again before it uses them; the grains, the list
+// and the integrator are only read, so the run's bits are the same with the check as without.
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n);
 

@@ -79,9 +79,8 @@ const std::string kRun =
     "--set shear.transient_cycles=0 --set shear.omega=0.01 --set output.every=5 "
     "--set output.checkpoint_every=20";
 
-// summary.json without what depends on the machine and the sessions (timings, threads).
-// The summary without what depends on the session: timings, threads, and the stability check,
-// made where the session started (checked to be there).
+// summary.json without what depends on the machine and the sessions: timings, threads, and the
+// stability check, made where the session started (checked to be there).
 nlohmann::json physics_of(const fs::path& summary_path) {
   nlohmann::json summary = nlohmann::json::parse(read_file(summary_path));
   EXPECT_EQ(summary["stability"]["step"], summary["resumed_from_step"]);

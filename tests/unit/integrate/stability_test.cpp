@@ -184,6 +184,28 @@ TEST(ContactSpectrum, NoContactsNoEigenvalue) {
   check.spectrum = spectrum;
   check.eigenvalue_limit = 1.0;
   EXPECT_STREQ(check.verdict(), "stable");
+  // A list due for a rebuild may have missed the contacts: no proof of stability then.
+  check.upper_bound_valid = false;
+  EXPECT_STREQ(check.verdict(), "estimated stable");
+}
+
+// The three verdicts from the bounds against the limit.
+TEST(StabilityCheck, VerdictFromTheBounds) {
+  StabilityCheck check;
+  check.checked = true;
+  check.spectrum.contacts = 10;
+  check.eigenvalue_limit = 5.0;
+  check.spectrum.lower = 3.0;
+  check.spectrum.upper = 4.0;
+  EXPECT_STREQ(check.verdict(), "stable");
+  check.spectrum.upper = 6.0;
+  EXPECT_STREQ(check.verdict(), "estimated stable");
+  check.spectrum.lower = 5.0;  // at the limit: the mode's radius is 1, not below
+  EXPECT_STREQ(check.verdict(), "unstable");
+  check.spectrum.lower = 3.0;
+  check.spectrum.upper = 4.0;
+  check.upper_bound_valid = false;
+  EXPECT_STREQ(check.verdict(), "estimated stable");
 }
 
 }  // namespace
