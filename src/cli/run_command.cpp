@@ -184,9 +184,9 @@ std::string stability_message(const StabilityCheck& check, int velocity_correcti
     return fmt::format(
         "the integrator is unstable on this packing: its stiffest contact mode has c dt >= {} "
         "(eta lambda dt / m, lambda >= {} from {} contacts), and the scheme with "
-        "velocity_corrections = {} amplifies every mode above c dt = {}: the run will heat and "
-        "unjam the packing (docs/physics.md). Use {}integrator.dt < {} (at most: the bound on "
-        "lambda is a lower one)",
+        "velocity_corrections = {} amplifies every mode above c dt = {}: such a run heats the "
+        "packing, the more the further beyond the limit (docs/physics.md). Use {}integrator.dt "
+        "< {} (at most: the bound on lambda is a lower one)",
         rounded_down(check.damping_dt_lower), rounded_down(check.spectrum.lower),
         check.spectrum.contacts, velocity_corrections, rounded_down(check.damping_dt_limit),
         other_scheme, rounded_down(check.largest_stable_dt));
