@@ -130,11 +130,11 @@ struct StabilityCheck {
   double largest_stable_dt = 0.0;  // largest_stable_dt for lambda = spectrum.lower: an upper
                                    // bound on the stable dt (lambda may be larger)
   double damping_dt_limit_one_correction = 0.0;  // the default scheme's limit at this dt
-  bool upper_bound_valid = true;   // false: the list was due for a rebuild, contacts may be
-                                   // missing (the lower bound still holds)
-  bool checked = false;            // false: no check was made (a run with no step left)
+  bool upper_bound_valid = true;  // false: the list was due for a rebuild, contacts may be
+                                  // missing (the lower bound still holds)
+  bool checked = false;           // false: no check was made (a run with no step left)
   // "stable": even the upper bound is below the limit; "unstable": the lower bound is at or
-  // above it (the run will heat its packing); "estimated stable": between the two.
+  // above it (the run amplifies a mode and heats its packing); "estimated stable": between.
   const char* verdict() const {
     if (!checked) return "not checked";
     if (spectrum.contacts > 0 && spectrum.lower >= eigenvalue_limit) return "unstable";
