@@ -77,6 +77,24 @@ TEST(StepMap, PaperParametersLieBelowTheDashpotLimits) {
   EXPECT_NEAR(largest_stable_dt(lambda, 1.0, 1.0, 1.0, 1), 0.2, 1e-6);
 }
 
+// The contacts of `grains` in a periodic box at rest, found by the engine's first evaluation
+// (its list reorders the grains).
+template <int D>
+void find_contacts(Particles<D>& grains, const Box<D>& box, ContactSet<D>& contacts) {
+  VerletList<D> list(2.0 * grains.max_radius(), 0.3);
+  LeesEdwards<D> boundary = LeesEdwards<D>::periodic(box);
+  boundary.set_time(0.0);
+  list.build(grains, boundary);
+  list.update_images(boundary);
+  std::array<std::vector<double>, D> scratch;
+  MutableArrays<D> acceleration;
+  for (int d = 0; d < D; ++d) {
+    scratch[d].assign(grains.size(), 0.0);
+    acceleration[d] = scratch[d].data();
+  }
+  contacts.find_and_apply_at_rest(grains, list, contact::spring_dashpot(1.0, 1.0), acceleration);
+}
+
 // Contacts by trying every pair of a packing in a periodic box at zero strain (the oracle),
 // and L assembled densely from them.
 template <int D>
@@ -122,20 +140,8 @@ void expect_spectrum_brackets_largest_eigenvalue(double phi) {
   spec.fire.force_tolerance = 1e-8;
   spec.fire.max_iterations = 100000;
   protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
-  VerletList<D> list(2.0 * packing.particles.max_radius(), 0.3);
-  LeesEdwards<D> boundary = LeesEdwards<D>::periodic(packing.box);
-  boundary.set_time(0.0);
-  list.build(packing.particles, boundary);
-  list.update_images(boundary);
   ContactSet<D> contacts;
-  std::array<std::vector<double>, D> scratch;
-  MutableArrays<D> acceleration;
-  for (int d = 0; d < D; ++d) {
-    scratch[d].assign(packing.particles.size(), 0.0);
-    acceleration[d] = scratch[d].data();
-  }
-  contacts.find_and_apply_at_rest(packing.particles, list, contact::spring_dashpot(1.0, 1.0),
-                                  acceleration);
+  find_contacts(packing.particles, packing.box, contacts);
   const ContactSpectrum spectrum =
       contact_spectrum<D>(packing.particles.size(), contacts, 5000, 1e-13);
   const Eigen::VectorXd eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
@@ -162,19 +168,8 @@ TEST(ContactSpectrum, BracketsTheLargestEigenvalue3D) {
 
 TEST(ContactSpectrum, NoContactsNoEigenvalue) {
   auto particles = testing::grains_at<3>({{1.0, 1.0, 1.0}, {5.0, 5.0, 5.0}}, {0.5, 0.5});
-  VerletList<3> list(1.0, 0.3);
-  LeesEdwards<3> boundary = LeesEdwards<3>::periodic(Box<3>::cube(10.0));
-  boundary.set_time(0.0);
-  list.build(particles, boundary);
-  list.update_images(boundary);
   ContactSet<3> contacts;
-  std::array<std::vector<double>, 3> scratch;
-  MutableArrays<3> acceleration;
-  for (int d = 0; d < 3; ++d) {
-    scratch[d].assign(2, 0.0);
-    acceleration[d] = scratch[d].data();
-  }
-  contacts.find_and_apply_at_rest(particles, list, contact::spring_dashpot(1.0, 1.0), acceleration);
+  find_contacts(particles, Box<3>::cube(10.0), contacts);
   const ContactSpectrum spectrum = contact_spectrum<3>(2, contacts);
   EXPECT_EQ(spectrum.contacts, 0u);
   EXPECT_EQ(spectrum.lower, 0.0);
