@@ -83,7 +83,18 @@ const std::string kRun =
 // stability check, made where the session started (checked to be there).
 nlohmann::json physics_of(const fs::path& summary_path) {
   nlohmann::json summary = nlohmann::json::parse(read_file(summary_path));
-  EXPECT_EQ(summary["stability"]["step"], summary["resumed_from_step"]);
+  // The top-level check is one sample's (the one closest to its limit), made where that sample's
+  // session started; with one sample, where the run resumed.
+  nlohmann::json top = summary["stability"];
+  top.erase("seed");
+  bool found = false;
+  for (const auto& sample : summary["sample_results"]) {
+    if (sample["seed"] == summary["stability"]["seed"]) found = sample["stability"] == top;
+  }
+  EXPECT_TRUE(found) << summary["stability"];
+  if (summary["samples"] == 1) {
+    EXPECT_EQ(summary["stability"]["step"], summary["resumed_from_step"]);
+  }
   for (const char* key : {"wall_time_total_s", "wall_time_s", "steps_per_s", "particle_steps_per_s",
                           "threads", "resumed_from_step", "stability"}) {
     summary.erase(key);
