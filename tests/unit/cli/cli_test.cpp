@@ -82,7 +82,7 @@ TEST(Cli, SmallRunWritesTheOutputFiles) {
 // The stability check before the first step (integrate/stability.hpp): a packing of the paper's
 // 3D mixture at phi = 0.67 (400 grains here; 4000 in docs/physics.md) has a stiffest contact
 // mode with c dt ~ 1.39 at dt = 0.2 (lambda ~ 6.9), above the predictor's limit (0.952) and
-// below that of one correction (1.826).
+// below that of one correction (1.825).
 TEST(Cli, WarnsWhenTheIntegratorIsUnstableOnThePacking) {
   const fs::path corrected = scratch("stable");
   const fs::path predictor = scratch("unstable");
