@@ -64,13 +64,19 @@ double first_unstable(double s_min, double s_max, Unstable&& unstable) {
   return std::numeric_limits<double>::infinity();
 }
 
+// The scale of the search for a mode's parameter s: c dt (or, without a dashpot, omega dt) per
+// unit of s, so that the grid spans c dt from 1e-6 to 1e6.
+double search_scale(double spring, double damping) {
+  return damping > 0.0 ? damping : std::sqrt(spring);
+}
+
 }  // namespace
 
 double stable_eigenvalue_limit(double dt, double k, double eta, double mass, int corrections) {
   // Per unit eigenvalue: (omega dt)^2 = k dt^2 / m, c dt = eta dt / m.
   const double spring = k * dt * dt / mass;
   const double damping = eta * dt / mass;
-  const double scale = damping > 0.0 ? damping : std::sqrt(spring);
+  const double scale = search_scale(spring, damping);
   return first_unstable(1e-6 / scale, 1e6 / scale, [&](double lambda) {
     return step_map_spectral_radius(spring * lambda, damping * lambda, corrections) > kAmplified;
   });
@@ -79,7 +85,7 @@ double stable_eigenvalue_limit(double dt, double k, double eta, double mass, int
 double largest_stable_dt(double lambda, double k, double eta, double mass, int corrections) {
   const double spring = k * lambda / mass;  // (omega dt)^2 = spring dt^2
   const double damping = eta * lambda / mass;
-  const double scale = damping > 0.0 ? damping : std::sqrt(spring);
+  const double scale = search_scale(spring, damping);
   return first_unstable(1e-6 / scale, 1e6 / scale, [&](double dt) {
     return step_map_spectral_radius(spring * dt * dt, damping * dt, corrections) > kAmplified;
   });

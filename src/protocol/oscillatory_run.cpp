@@ -74,7 +74,7 @@ const std::atomic<int> kNeverStop{0};
 
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n) {
-  Particles<D>& particles = simulation.particles;
+  const Particles<D>& particles = simulation.particles;
   // The step sets the time and the image shifts again before it uses them.
   simulation.boundary.set_time(time_at(n, run.dt));
   simulation.list.update_images(simulation.boundary);
