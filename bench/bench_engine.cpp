@@ -42,7 +42,7 @@
 #include <string>
 #include <vector>
 
-#include "protocol/oscillatory_strain.hpp"
+#include "core/strain_protocol.hpp"
 #include "protocol/preparation.hpp"
 #include "protocol/simulation.hpp"
 
@@ -71,7 +71,7 @@ const protocol::Packing<D>& packing(std::int64_t n, double phi) {
 
 template <int D>
 LeesEdwards<D> sheared_boundary(const Box<D>& box) {
-  const protocol::OscillatoryStrain strain{1.0, 1e-2};
+  const StrainProtocol strain = StrainProtocol::oscillatory(1.0, 1e-2);
   return LeesEdwards<D>(
       box, [strain](double t) { return strain.strain(t); },
       [strain](double t) { return strain.strain_rate(t); });

@@ -1,7 +1,7 @@
 // Whole-run throughput and memory for one system size: prepares a jammed packing of N grains
 // (the paper's mixture 0.7, 0.8, 0.9, 1.0 in equal numbers; 3D phi = 0.67, 2D phi = 0.87 by
 // default), shears it with gamma0 = 1, omega = 1e-2 (k = eta = 1, dt = 0.2, skin 0.3) for
-// --steps steps through protocol::run_oscillatory, the driver `granrheo run` uses (neighbor
+// --steps steps through protocol::run_shear, the driver `granrheo run` uses (neighbor
 // rebuilds, SLLOD, the velocity correction, and the stress and contact analysis of every output
 // row, every auto_output_every = 3 steps unless --output-every says otherwise), and prints one
 // JSON line.
@@ -28,14 +28,16 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <string>
 #include <utility>
 
 #include "contact/normal_contact.hpp"
 #include "integrate/contact_forces.hpp"
 #include "neighbor/verlet_list.hpp"
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/duties.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/run_driver.hpp"
 #include "space/lees_edwards.hpp"
 #include "tiled_packing.hpp"
 
@@ -127,14 +129,15 @@ nlohmann::json run_benchmark(const Options& options) {
   const double preparation_s = seconds_since(preparation_start);
 
   protocol::ShearRun run;
-  run.strain = {1.0, 1e-2};
   run.dt = 0.2;
   run.k = 1.0;
   run.eta = 1.0;
   run.skin = 0.3;
   // total_steps rounds the cycles up to whole steps: half a step short gives exactly `steps`.
-  run.cycles = (static_cast<double>(options.steps) - 0.5) * run.dt / run.strain.period();
-  run.transient_cycles = 0.0;
+  const double omega = 1e-2;
+  run.strain = StrainProtocol::oscillatory(
+      1.0, omega,
+      (static_cast<double>(options.steps) - 0.5) * run.dt * omega / (2.0 * std::numbers::pi));
   run.output_every =
       options.output_every > 0 ? options.output_every : protocol::auto_output_every(run);
 
@@ -147,8 +150,11 @@ nlohmann::json run_benchmark(const Options& options) {
   for (int repeat = 0; repeat < options.repeats; ++repeat) {
     protocol::Packing<D> sheared =
         repeat + 1 == options.repeats ? std::move(packing) : protocol::Packing<D>(packing);
-    const protocol::RunStats stats = protocol::run_oscillatory<D>(
-        std::move(sheared), run, [&rows](const protocol::OutputRow&) { ++rows; }, {});
+    protocol::RunDuties<D> duties;
+    duties.push_back(std::make_unique<protocol::BlowUpGuard<D>>());
+    duties.push_back(
+        std::make_unique<protocol::RowSink<D>>([&rows](const protocol::OutputRow&) { ++rows; }));
+    const protocol::RunStats stats = protocol::run_shear<D>(std::move(sheared), run, duties);
     wall_s += stats.wall_time_s;
     builds += stats.neighbor_builds;
     steps += stats.steps;

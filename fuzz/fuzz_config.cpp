@@ -23,7 +23,7 @@
 
 #include "cli/setup.hpp"
 #include "io/config.hpp"
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/run_driver.hpp"
 
 namespace {
 
@@ -61,12 +61,17 @@ void check_valid_config(const Config& config) {
 
   const granrheo::protocol::ShearRun run = granrheo::cli::shear_run(config);
   if (granrheo::protocol::total_steps(run) < 0) finding("negative step count", written);
-  // output.every = 0 means about 1000 rows per cycle: an interval of k = round(s / 1000) steps
-  // for s steps per cycle gives s / k rows, 667 to 2000 of them (any number below when k = 1).
+  // output.every = 0 means about 1000 rows per cycle of a single-frequency protocol: an
+  // interval of k = round(s / 1000) steps for s steps per cycle gives s / k rows, 667 to 2000 of
+  // them (any number below when k = 1). Other protocols: at least one step.
   const auto every = static_cast<double>(granrheo::protocol::auto_output_every(run));
-  const double rows_per_cycle = run.strain.period() / run.dt / every;
-  if (!(every >= 1.0 && rows_per_cycle <= 2000.0 && (every == 1.0 || rows_per_cycle >= 666.0))) {
-    finding("output interval is not about 1000 rows per cycle", written);
+  if (!(every >= 1.0)) finding("output interval below one step", written);
+  const std::string& protocol = config.shear.protocol;
+  if (protocol == "oscillatory" || protocol == "amplitude-sweep") {
+    const double rows_per_cycle = run.strain.period() / run.dt / every;
+    if (!(rows_per_cycle <= 2000.0 && (every == 1.0 || rows_per_cycle >= 666.0))) {
+      finding("output interval is not about 1000 rows per cycle", written);
+    }
   }
 }
 

@@ -18,10 +18,10 @@ std::vector<PhaseBin> phase_bins(std::span<const Series> samples, double t_begin
   std::vector<std::vector<double>> stress(nb);  // kept for a two-pass (stable) variance
   for (const Series& s : samples) {
     s.check();
-    if (!(s.protocol.omega > 0.0)) throw std::invalid_argument("phase_bins: omega must be > 0");
+    if (!(s.protocol.omega() > 0.0)) throw std::invalid_argument("phase_bins: omega must be > 0");
     for (std::size_t i = 0; i < s.size(); ++i) {
       if (!(s.t[i] >= t_begin && s.t[i] < t_end)) continue;
-      double theta = std::fmod(s.protocol.omega * s.t[i], two_pi);
+      double theta = std::fmod(s.protocol.omega() * s.t[i], two_pi);
       if (theta < 0.0) theta += two_pi;
       // min() guards theta a rounding step below 2 pi landing in bin `bins`.
       const auto k = std::min(static_cast<std::size_t>(theta / width), nb - 1);

@@ -10,9 +10,7 @@ namespace granrheo::analysis {
 std::vector<double> elastic_strain(const Series& s, double gamma_c) {
   s.check();
   if (!(gamma_c > 0.0)) throw std::invalid_argument("elastic_strain: gamma_c must be > 0");
-  const Protocol& pr = s.protocol;
-  const bool turning = pr.omega > 0.0 && pr.gamma0 > 0.0;
-  const double half_period = std::numbers::pi / (turning ? pr.omega : 1.0);
+  const Protocol& protocol = s.protocol;
   double ge = 0.0, g_prev = 0.0, t_prev = 0.0;  // gamma_E = 0 at gamma = 0, t = 0
   const auto step = [&](double g) {
     ge = std::clamp(ge + (g - g_prev), -gamma_c, gamma_c);  // clipped increment, see header
@@ -20,15 +18,12 @@ std::vector<double> elastic_strain(const Series& s, double gamma_c) {
   };
   std::vector<double> out(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (turning) {
-      // Turning points t_k = k pi / omega strictly inside (t_prev, t_i): gamma(t_k) is 0 for
-      // even k and 2 gamma0 for odd k.
-      for (auto k = static_cast<long long>(std::floor(t_prev / half_period)) + 1;
-           static_cast<double>(k) * half_period < s.t[i]; ++k) {
-        step(k % 2 != 0 ? 2.0 * pr.gamma0 : 0.0);
-      }
-      t_prev = s.t[i];
+    // The protocol's turning points strictly inside (t_prev, t_i): between two of them the
+    // strain is monotone, where clipping per increment is exact.
+    for (const double t : protocol.breakpoints(t_prev, s.t[i])) {
+      if (t < s.t[i]) step(protocol.strain(t));
     }
+    t_prev = s.t[i];
     step(s.gamma[i]);
     out[i] = ge;
   }

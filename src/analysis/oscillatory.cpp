@@ -18,7 +18,7 @@ double odd_sign(int n) { return ((n - 1) / 2) % 2 == 0 ? 1.0 : -1.0; }
 
 OscillatoryResult analyze_oscillatory(const Series& s, const HarmonicOptions& options) {
   s.check();
-  const double gamma0 = s.protocol.gamma0, omega = s.protocol.omega;
+  const double gamma0 = s.protocol.gamma0(), omega = s.protocol.omega();
   if (!(gamma0 > 0.0) || !(omega > 0.0)) {
     throw std::invalid_argument("analyze_oscillatory: gamma0 and omega must be positive");
   }

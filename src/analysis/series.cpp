@@ -6,10 +6,6 @@
 
 namespace granrheo::analysis {
 
-double Protocol::strain(double t) const { return gamma0 * (1.0 - std::cos(omega * t)); }
-double Protocol::rate(double t) const { return gamma0 * omega * std::sin(omega * t); }
-double Protocol::period() const { return 2.0 * std::numbers::pi / omega; }
-
 void Series::check() const {
   const std::size_t n = t.size();
   if (gamma.size() != n || gamma_dot.size() != n || S.size() != n) {
@@ -30,7 +26,7 @@ Series sample_protocol(const Protocol& protocol, double dt, std::size_t count, d
     const double t = t0 + static_cast<double>(i) * dt;
     s.t.push_back(t);
     s.gamma.push_back(protocol.strain(t));
-    s.gamma_dot.push_back(protocol.rate(t));
+    s.gamma_dot.push_back(protocol.strain_rate(t));
   }
   return s;
 }

@@ -1,25 +1,15 @@
-// The oscillatory strain protocol and a sampled stress/strain time series.
-//
-// Protocol (paper eqs. (5)-(6), with the typo gamma_dot_0 -> gamma_0 in eq. (6) corrected):
-//   gamma(t)     = gamma0 (1 - cos(omega t)),
-//   gamma_dot(t) = gamma0 omega sin(omega t).
-// The strain oscillates about gamma0, not 0; it turns at t = k pi / omega (gamma = 0 for even k,
-// 2 gamma0 for odd k).
+// A sampled stress/strain time series and the strain protocol that drove it
+// (core/strain_protocol.hpp: the one protocol type of the engine, the models and the analysis).
 #pragma once
 
 #include <cstddef>
 #include <vector>
 
+#include "core/strain_protocol.hpp"
+
 namespace granrheo::analysis {
 
-struct Protocol {
-  double gamma0 = 0.0;  // strain amplitude
-  double omega = 0.0;   // angular frequency; <= 0 means "not this protocol" (see models.hpp)
-
-  double strain(double t) const;
-  double rate(double t) const;
-  double period() const;  // 2 pi / omega
-};
+using Protocol = StrainProtocol;
 
 // One sample (one run) of the time series: t, gamma, gamma_dot and shear stress S, all the same
 // length, t increasing (uniform spacing is expected but only the harmonic fit's weights and the

@@ -33,8 +33,8 @@ int main(int argc, char** argv) {
   });
 
   granrheo::cli::RunOptions run;
-  CLI::App* run_app = app.add_subcommand(
-      "run", "Prepare a jammed packing and shear it (oscillatory, paper protocol)");
+  CLI::App* run_app =
+      app.add_subcommand("run", "Prepare a jammed packing and shear it under shear.protocol");
   run_app->add_option("config", run.config_path,
                       "TOML config; without it, the built-in default (the paper's system at "
                       "gamma0 = 1, omega = 1e-2, 2 cycles)");
@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
   run_app->add_option("--resume", run.resume_dir,
                       "Continue the run in DIR from its checkpoint, with DIR/config.toml");
   run_app->add_flag("--overwrite", run.overwrite, "Replace another run's output in the directory");
+  run_app->add_option("--stop-at-step", run.stop_at_step,
+                      "Stop at this step with a checkpoint, exit code 3 (a step budget)");
 
   granrheo::cli::ModelOptions model;
   CLI::App* model_app = app.add_subcommand(

@@ -15,15 +15,16 @@
 #include "analysis/models.hpp"
 #include "cli/setup.hpp"
 #include "io/config.hpp"
+#include "io/rheology_report.hpp"
+#include "io/run_directory.hpp"
 #include "io/summary.hpp"
+#include "io/timeseries.hpp"
 #include "io/timeseries_reader.hpp"
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/run_driver.hpp"
 
 namespace granrheo::cli {
 
 namespace {
-
-constexpr const char* kVersion = GRANRHEO_VERSION;
 
 std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
@@ -139,23 +140,22 @@ Resolved resolve(const ModelOptions& options) {
   return {config, model};
 }
 
-// The DEM's output rows (protocol/oscillatory_run.cpp): n = 0, every, ... < total_steps, with t,
-// gamma, gamma_dot and the transient flag computed by the same expressions.
+// The DEM's output rows (protocol/run_driver.cpp): n = 0, every, ... < total_steps, with the
+// protocol's columns from the same function (protocol::protocol_row).
 io::RunSeries sample_rows(const io::Config& config, const analysis::Model& model) {
   const protocol::ShearRun run = shear_run(config);
   const Step steps = protocol::total_steps(run);
   const Step every = config.output.every;
   io::RunSeries rows;
   analysis::Series& s = rows.series;
-  s.protocol = {config.shear.gamma0, config.shear.omega};
-  const double period = s.protocol.period();
+  s.protocol = run.strain;
   for (Step n = 0; n < steps; n += every) {
-    const double t = time_at(n, config.integrator.dt);
-    s.t.push_back(t);
-    s.gamma.push_back(s.protocol.strain(t));
-    s.gamma_dot.push_back(s.protocol.rate(t));
+    const protocol::OutputRow row = protocol::protocol_row(run.strain, n, config.integrator.dt);
+    s.t.push_back(row.t);
+    s.gamma.push_back(row.gamma);
+    s.gamma_dot.push_back(row.gamma_dot);
     rows.step.push_back(n);
-    rows.transient.push_back(t < config.shear.transient_cycles * period);
+    rows.transient.push_back(row.transient);
   }
   s.S.assign(s.t.size(), 0.0);  // Series::check wants all four columns before stress() fills S
   s.S = model.stress(s);
@@ -191,45 +191,49 @@ int model_command(const ModelOptions& options) {
     table.parameters.emplace_back(std::string(p.name), p.value);
     described += fmt::format("{}{} = {}", described.empty() ? "" : ", ", p.name, p.value);
   }
-  const Step steps = protocol::total_steps(shear_run(config));
-  say(
-      fmt::format("granrheo: {} ({}), gamma0 = {}, omega = {}, {} cycles = {} steps, a row every "
-                  "{} -> {}",
-                  model.name(), described, config.shear.gamma0, config.shear.omega,
-                  config.shear.cycles, steps, config.output.every, dir.string()));
+  const protocol::ShearRun run = shear_run(config);
+  const Step steps = protocol::total_steps(run);
+  say(fmt::format("granrheo: {} ({}), {} protocol, {} steps, a row every {} -> {}", model.name(),
+                  described, config.shear.protocol, steps, config.output.every, dir.string()));
   try {
+    const io::DirectoryLock lock(dir);
     {
       std::ofstream resolved_toml(dir / "config.toml");
       resolved_toml << io::to_toml(config) << "\n" << io::model_table_toml(table);
       if (!resolved_toml)
         throw std::runtime_error((dir / "config.toml").string() + ": write failed");
     }
-    const io::RunSeries rows = sample_rows(config, model);
-    io::write_timeseries((dir / "timeseries.csv").string(), rows);
-
-    // Extremes over the last cycle, as `granrheo run` reports them.
-    const double last_cycle_start = (config.shear.cycles - 1.0) * rows.series.protocol.period();
-    double s_max = -std::numeric_limits<double>::infinity();
-    double s_min = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      if (rows.series.t[i] < last_cycle_start) continue;
-      s_max = std::max(s_max, rows.series.S[i]);
-      s_min = std::min(s_min, rows.series.S[i]);
+    const io::RunSeries series = sample_rows(config, model);
+    io::write_timeseries((dir / "timeseries.csv").string(), series);
+    // The rows as the DEM's analysis reads them: S only, the other columns NaN.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<protocol::OutputRow> rows;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      protocol::OutputRow row =
+          protocol::protocol_row(run.strain, series.step[i], config.integrator.dt);
+      row.stress.shear_stress = series.series.S[i];
+      row.stress.shear_stress_elastic = row.stress.shear_stress_dissipative = nan;
+      row.stress.shear_stress_kinetic = row.stress.pressure = nan;
+      row.stress.contact_number = row.stress.elastic_energy = row.stress.kinetic_energy = nan;
+      row.network.contact_number_non_rattlers = nan;
+      rows.push_back(row);
     }
-    nlohmann::json summary;
-    summary["granrheo_version"] = kVersion;
-    summary["status"] = "completed";
-    summary["model"] = model.name();
-    summary["parameters"] = nlohmann::json::object();
-    for (const auto& [name, value] : table.parameters) summary["parameters"][name] = value;
-    summary["config"] = io::config_to_json(config);
-    summary["steps"] = steps;
-    summary["rows"] = rows.size();
-    summary["S_max_last_cycle"] = s_max;
-    summary["S_min_last_cycle"] = s_min;
-    io::write_json((dir / "summary.json").string(), summary);
-    say(fmt::format("granrheo: S in last cycle [{:.4g}, {:.4g}]; wrote {}", s_min, s_max,
+    io::RunSummary summary;
+    summary.status = "completed";
+    summary.config = config;
+    summary.model = io::ModelSummary{table.name, table.parameters, series.size()};
+    summary.steps = steps;
+    summary.last_cycle_range = io::last_cycle_range(run.strain, series.series);
+    summary.analysis = io::write_rheology(
+        dir, run.strain, static_cast<int>(config.analysis.phase_bins), {{"model", &rows}}, {&rows});
+    io::write_json((dir / "summary.json").string(), summary.to_json());
+    say(fmt::format("granrheo: S in {} [{:.4g}, {:.4g}]; wrote {}",
+                    run.strain.periodic() ? "last cycle" : "measured rows",
+                    summary.last_cycle_range.first, summary.last_cycle_range.second,
                     (dir / "timeseries.csv").string()));
+  } catch (const io::ConfigError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
   } catch (const std::exception& failure) {
     fmt::print(stderr, "granrheo: error: {}\n", failure.what());
     return 1;

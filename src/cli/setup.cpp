@@ -1,6 +1,7 @@
 #include "cli/setup.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -14,9 +15,7 @@ namespace granrheo::cli {
 
 protocol::ShearRun shear_run(const io::Config& config) {
   protocol::ShearRun run;
-  run.strain = {config.shear.gamma0, config.shear.omega};
-  run.cycles = config.shear.cycles;
-  run.transient_cycles = config.shear.transient_cycles;
+  run.strain = io::strain_protocol(config.shear);
   run.dt = config.integrator.dt;
   run.k = config.contact.k;
   run.eta = config.contact.eta;
@@ -41,47 +40,6 @@ bool create_output_directory(const std::string& dir) {
   return true;
 }
 
-namespace {
-
-void remove_run_files(const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  for (const char* name : kRunFiles) {
-    fs::remove(dir / name, error);
-    if (error) {
-      throw io::ConfigError(fmt::format("output.dir: cannot remove '{}' for --overwrite: {}",
-                                        (dir / name).string(), error.message()));
-    }
-  }
-}
-
-}  // namespace
-
-void claim_output_directory(const std::string& dir, bool overwrite) {
-  namespace fs = std::filesystem;
-  const fs::path root(dir);
-  std::error_code error;
-  if (!fs::is_directory(root, error)) return;
-  if (overwrite) {
-    remove_run_files(root);
-    for (const fs::directory_entry& entry : fs::directory_iterator(root, error)) {
-      const std::string name = entry.path().filename().string();
-      if (!entry.is_directory() || !name.starts_with("sample-")) continue;
-      remove_run_files(entry.path());
-      fs::remove(entry.path(), error);  // only if now empty; what else is there stays
-    }
-    return;
-  }
-  for (const char* name : {"config.toml", "summary.json", "timeseries.csv", "checkpoint.bin"}) {
-    if (fs::exists(root / name, error)) {
-      throw io::ConfigError(fmt::format(
-          "output.dir: '{}' already holds a run ({}): continue it with --resume {}, replace it "
-          "with --overwrite, or choose another --out",
-          dir, name, dir));
-    }
-  }
-}
-
 std::uint64_t estimated_output_bytes(const io::Config& config, const protocol::ShearRun& run) {
   const auto steps = static_cast<double>(protocol::total_steps(run));
   const auto samples = static_cast<double>(config.ensemble.samples);
@@ -100,6 +58,55 @@ std::uint64_t estimated_output_bytes(const io::Config& config, const protocol::S
   bytes += 2.0 * checkpoint * samples;
   constexpr double kMax = 1.8e19;
   return static_cast<std::uint64_t>(std::min(bytes, kMax));
+}
+
+std::uint64_t estimated_memory_bytes(const io::Config& config, const protocol::ShearRun& run,
+                                     int concurrent_samples) {
+  // Measured: 395 B per grain in 3D at N = 1e6 (docs/performance.md); 2D needs less. The
+  // allowance covers the checkpoint image, which a save holds beside the engine for a moment.
+  const double per_grain = config.system.dimension == 3 ? 450.0 : 350.0;
+  const auto grains = static_cast<double>(config.system.n);
+  const double engine = (per_grain + 300.0) * grains * concurrent_samples;
+  const double rows = static_cast<double>(protocol::total_steps(run)) /
+                      static_cast<double>(std::max<Step>(1, run.output_every));
+  constexpr double kRowBytes = 160.0;  // OutputRow as kept in memory
+  const double kept = rows * kRowBytes * static_cast<double>(config.ensemble.samples) * 2.0;
+  constexpr double kMax = 1.8e19;
+  return static_cast<std::uint64_t>(std::min(engine + kept + 64e6, kMax));
+}
+
+namespace {
+
+// The memory this process may use: physical RAM, or the cgroup v2 limit if it is lower.
+std::uint64_t available_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_size = ::sysconf(_SC_PAGE_SIZE);
+  std::uint64_t total = pages > 0 && page_size > 0 ? static_cast<std::uint64_t>(pages) *
+                                                         static_cast<std::uint64_t>(page_size)
+                                                   : std::numeric_limits<std::uint64_t>::max();
+  if (std::FILE* file = std::fopen("/sys/fs/cgroup/memory.max", "r")) {
+    unsigned long long limit = 0;
+    if (std::fscanf(file, "%llu", &limit) == 1 && limit > 0) {
+      total = std::min<std::uint64_t>(total, limit);
+    }
+    std::fclose(file);
+  }
+  return total;
+}
+
+}  // namespace
+
+void check_memory(const io::Config& config, std::uint64_t needed_bytes) {
+  const std::uint64_t available = available_memory();
+  if (needed_bytes > available) {
+    throw io::ConfigError(fmt::format(
+        "system.n: {} grains{} need about {:.1f} GiB of memory, this machine has {:.1f} GiB; use "
+        "fewer grains or samples",
+        config.system.n,
+        config.ensemble.samples > 1 ? fmt::format(" x {} samples", config.ensemble.samples) : "",
+        static_cast<double>(needed_bytes) / 1073741824.0,
+        static_cast<double>(available) / 1073741824.0));
+  }
 }
 
 void check_output_space(const std::string& dir, std::uint64_t needed_bytes) {

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "io/config.hpp"
-#include "protocol/oscillatory_run.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/shear_run.hpp"
 
 namespace granrheo::cli {
 
@@ -22,19 +22,18 @@ protocol::PackingSpec packing_spec(const io::Config& config, int sample = 0);
 // returns false.
 bool create_output_directory(const std::string& dir);
 
-// Files `granrheo run` writes into a run directory (and into each sample-K/ of an ensemble).
-inline constexpr const char* kRunFiles[] = {"config.toml",    "summary.json",      "timeseries.csv",
-                                            "analysis.csv",   "lissajous.csv",     "trajectory.xyz",
-                                            "checkpoint.bin", "checkpoint.bin.tmp"};
-
-// A new run may not mix its files with another run's: throws io::ConfigError naming output.dir
-// if `dir` holds a config.toml, summary.json, timeseries.csv or checkpoint.bin, unless
-// `overwrite`, which removes the files of kRunFiles there and in its sample-K/ folders first.
-void claim_output_directory(const std::string& dir, bool overwrite);
-
 // An upper estimate of what a run writes: timeseries rows (per sample, and the ensemble mean),
 // trajectory frames, two checkpoints per sample (the current one and its replacement).
 std::uint64_t estimated_output_bytes(const io::Config& config, const protocol::ShearRun& run);
+
+// An estimate of the memory a run needs: the engine's bytes per grain (docs/performance.md) for
+// every sample that runs at once, and the rows every sample keeps for the ensemble analysis.
+std::uint64_t estimated_memory_bytes(const io::Config& config, const protocol::ShearRun& run,
+                                     int concurrent_samples);
+
+// Throws io::ConfigError naming system.n unless the machine's memory (physical RAM, or a
+// smaller cgroup limit) can hold `needed_bytes`.
+void check_memory(const io::Config& config, std::uint64_t needed_bytes);
 
 // Throws io::ConfigError naming output.dir unless `dir` can be written and its file system has
 // room for `needed_bytes` plus a margin.

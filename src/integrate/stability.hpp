@@ -27,6 +27,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "integrate/contact_forces.hpp"
@@ -64,7 +65,8 @@ struct ContactSpectrum {
 // scratch is two vectors and one count per grain.
 template <int D>
 ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contacts,
-                                 int max_iterations = 300, double tolerance = 1e-6) {
+                                 int max_iterations = 300, double tolerance = 1e-6,
+                                 std::vector<double>* warm_start = nullptr) {
   ContactSpectrum spectrum;
   std::vector<std::uint32_t> degree(grains, 0);
   contacts.for_each_contact(grains,
@@ -82,10 +84,16 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
   // x_{k+1} = x_k * 6364136223846793005 + 1442695040888963407 (Knuth's MMIX LCG): a start with
   // a component along every mode, reproducible on any platform.
   std::vector<double> iterate(grains * D), image(grains * D);
-  std::uint64_t state = 1;
-  for (double& value : iterate) {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    value = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+  if (warm_start != nullptr && warm_start->size() == iterate.size()) {
+    // A recheck during the run starts from the last check's vector: the stiffest mode of a
+    // slowly rearranging network changes little, so the iteration converges in fewer sweeps.
+    iterate = *warm_start;
+  } else {
+    std::uint64_t state = 1;
+    for (double& value : iterate) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      value = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+    }
   }
   double previous = 0.0;
   for (int iteration = 1; iteration <= max_iterations; ++iteration) {
@@ -117,6 +125,7 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
     const double scale = 1.0 / std::sqrt(image_squared);
     for (std::size_t a = 0; a < iterate.size(); ++a) iterate[a] = image[a] * scale;
   }
+  if (warm_start != nullptr) *warm_start = std::move(iterate);
   return spectrum;
 }
 
@@ -142,5 +151,13 @@ struct StabilityCheck {
     return "estimated stable";
   }
 };
+
+// The stability check that lies closest to (or furthest beyond) its limit.
+inline bool closer_to_limit(const StabilityCheck& a, const StabilityCheck& b) {
+  auto margin = [](const StabilityCheck& c) {
+    return c.checked && c.eigenvalue_limit > 0.0 ? c.spectrum.lower / c.eigenvalue_limit : -1.0;
+  };
+  return margin(a) > margin(b);
+}
 
 }  // namespace granrheo

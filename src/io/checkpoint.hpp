@@ -31,8 +31,8 @@
 #include "io/durable_file.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "protocol/fire.hpp"
-#include "protocol/oscillatory_run.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/shear_run.hpp"
 #include "protocol/simulation.hpp"
 
 namespace granrheo::io {
@@ -44,7 +44,9 @@ class CheckpointError : public std::runtime_error {
 
 // 2: the neighbor list's tasks in two phases (an even task count); version-1 lists had one
 // task per layer, which the two-phase rule would run with races.
-inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
+// 3: the run state no longer carries the last cycle's stress range (the analysis computes it
+// from the rows).
+inline constexpr std::uint32_t kCheckpointFormatVersion = 3;
 inline constexpr std::size_t kCheckpointHeaderBytes = 40;
 
 // A sample's state beside the engine's: the run loop's, how far its outputs had been written
@@ -64,8 +66,6 @@ struct SampleCheckpoint {
 template <class Archive>
 void visit_sample(Archive& archive, SampleCheckpoint& sample) {
   archive("step", sample.run.step);
-  archive("S_max_last_cycle", sample.run.shear_stress_max_last_cycle);
-  archive("S_min_last_cycle", sample.run.shear_stress_min_last_cycle);
   archive("wall_time_s", sample.run.wall_time_s);
   archive("rows", sample.rows);
   archive("timeseries_bytes", sample.timeseries.bytes);

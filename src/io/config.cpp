@@ -336,6 +336,16 @@ constexpr std::array kKeys{
     key<&Config::shear, &ShearConfig::omega>("shear.omega"),
     key<&Config::shear, &ShearConfig::cycles>("shear.cycles"),
     key<&Config::shear, &ShearConfig::transient_cycles>("shear.transient_cycles"),
+    key<&Config::shear, &ShearConfig::rate>("shear.rate"),
+    key<&Config::shear, &ShearConfig::strain>("shear.strain"),
+    key<&Config::shear, &ShearConfig::transient_strain>("shear.transient_strain"),
+    key<&Config::shear, &ShearConfig::ramp_time>("shear.ramp_time"),
+    key<&Config::shear, &ShearConfig::duration>("shear.duration"),
+    key<&Config::shear, &ShearConfig::gamma0_min>("shear.gamma0_min"),
+    key<&Config::shear, &ShearConfig::gamma0_max>("shear.gamma0_max"),
+    key<&Config::shear, &ShearConfig::omega_min>("shear.omega_min"),
+    key<&Config::shear, &ShearConfig::omega_max>("shear.omega_max"),
+    key<&Config::shear, &ShearConfig::points>("shear.points"),
     key<&Config::output, &OutputConfig::dir>("output.dir"),
     key<&Config::output, &OutputConfig::every>("output.every"),
     key<&Config::output, &OutputConfig::trajectory_every>("output.trajectory_every"),
@@ -547,7 +557,147 @@ void validate_species(const SystemConfig& system) {
   }
 }
 
+// Every protocol checks the keys it reads, and only those (a key of another protocol keeps its
+// default and is written back unused).
+void check_cycles(const ShearConfig& shear, bool whole) {
+  check_positive("shear.cycles", shear.cycles);
+  if (whole && !(shear.cycles == std::floor(shear.cycles))) {
+    // A point of a sweep ends at rest (gamma and gamma_dot back where it began) only after
+    // whole periods, so that the next point starts continuously.
+    fail_range("shear.cycles", "a whole number of cycles per sweep point",
+               format_double(shear.cycles));
+  }
+  if (!(shear.transient_cycles >= 0.0 && shear.transient_cycles < shear.cycles)) {
+    fail_range(
+        "shear.transient_cycles",
+        fmt::format("0 <= transient_cycles < shear.cycles = {}", format_double(shear.cycles)),
+        format_double(shear.transient_cycles));
+  }
+}
+
+void check_range(std::string_view low_key, double low, std::string_view high_key, double high) {
+  check_positive(low_key, low);
+  check_positive(high_key, high);
+  if (!(high >= low)) {
+    fail_range(high_key,
+               fmt::format("{} >= {} = {}", high_key.substr(high_key.find('.') + 1), low_key,
+                           format_double(low)),
+               format_double(high));
+  }
+}
+
+void check_points(const ShearConfig& shear, double low, double high) {
+  if (shear.points < 1 || shear.points > 1000) {
+    fail_range("shear.points", "1 <= points <= 1000", fmt::format("{}", shear.points));
+  }
+  if (shear.points == 1 && high != low) {
+    fail_range("shear.points", "points >= 2 for a range of more than one value", "1");
+  }
+}
+
+void validate_shear(const ShearConfig& shear, double dt) {
+  const std::string_view protocol = shear.protocol;
+  if (protocol == "oscillatory") {
+    check_non_negative("shear.gamma0", shear.gamma0);
+    check_positive("shear.omega", shear.omega);
+    check_cycles(shear, false);
+  } else if (protocol == "steady") {
+    check_positive("shear.rate", shear.rate);
+    check_positive("shear.strain", shear.strain);
+    if (!(shear.transient_strain >= 0.0 && shear.transient_strain < shear.strain)) {
+      fail_range(
+          "shear.transient_strain",
+          fmt::format("0 <= transient_strain < shear.strain = {}", format_double(shear.strain)),
+          format_double(shear.transient_strain));
+    }
+  } else if (protocol == "relaxation") {
+    check_positive("shear.gamma0", shear.gamma0);
+    if (!(shear.ramp_time >= dt && std::isfinite(shear.ramp_time))) {
+      // A ramp shorter than a step would be a jump of the boundary that the grains do not
+      // follow affinely.
+      fail_range("shear.ramp_time",
+                 fmt::format("a finite ramp_time >= integrator.dt = {}", format_double(dt)),
+                 format_double(shear.ramp_time));
+    }
+    check_positive("shear.duration", shear.duration);
+  } else if (protocol == "amplitude-sweep") {
+    check_range("shear.gamma0_min", shear.gamma0_min, "shear.gamma0_max", shear.gamma0_max);
+    check_points(shear, shear.gamma0_min, shear.gamma0_max);
+    check_positive("shear.omega", shear.omega);
+    check_cycles(shear, true);
+  } else if (protocol == "frequency-sweep") {
+    check_range("shear.omega_min", shear.omega_min, "shear.omega_max", shear.omega_max);
+    check_points(shear, shear.omega_min, shear.omega_max);
+    check_positive("shear.gamma0", shear.gamma0);
+    check_cycles(shear, true);
+  } else {
+    std::string names;
+    for (const char* name : kProtocolNames) {
+      names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", name);
+    }
+    fail_range("shear.protocol", fmt::format("one of {}", names), quote(shear.protocol));
+  }
+  // The run takes ceil(duration / dt) steps (protocol::total_steps), counted in a 64-bit Step
+  // and turned into time as step * dt. Beyond 2^53 steps neither is exact, and further on the
+  // count would overflow its integer; no such run could finish anyway. The same bound holds for
+  // the shortest period, which output.every = 0 divides into rows.
+  const StrainProtocol strain = strain_protocol(shear);
+  for (const StrainSegment& segment : strain.segments()) {
+    if (segment.shape != StrainShape::cosine) continue;
+    const double steps_per_cycle = segment.period() / dt;
+    if (!(steps_per_cycle <= 0x1p53)) {
+      fail_range(
+          protocol == "frequency-sweep" ? "shear.omega_min" : "shear.omega",
+          "2 pi / (omega dt) <= 2^53 steps per cycle",
+          fmt::format("{:.3g} steps per cycle (dt = {})", steps_per_cycle, format_double(dt)));
+    }
+  }
+  const double steps = strain.duration() / dt;
+  if (!(steps <= 0x1p53)) {
+    const char* key = protocol == "steady"       ? "shear.strain"
+                      : protocol == "relaxation" ? "shear.duration"
+                                                 : "shear.cycles";
+    fail_range(key, "a protocol of at most 2^53 steps",
+               fmt::format("{:.3g} steps (dt = {})", steps, format_double(dt)));
+  }
+}
+
 }  // namespace
+
+std::vector<double> log_spaced(double first, double last, std::int64_t points) {
+  std::vector<double> values;
+  if (points < 1) return values;
+  for (std::int64_t i = 0; i < points; ++i) {
+    const double fraction = points == 1 ? 0.0 : static_cast<double>(i) / (points - 1);
+    values.push_back(first * std::pow(last / first, fraction));
+  }
+  values.back() = points == 1 ? first : last;
+  return values;
+}
+
+StrainProtocol strain_protocol(const ShearConfig& shear) {
+  const std::string_view protocol = shear.protocol;
+  if (protocol == "steady") {
+    return StrainProtocol::steady(shear.rate, shear.strain, shear.transient_strain);
+  }
+  if (protocol == "relaxation") {
+    return StrainProtocol::relaxation(shear.gamma0, shear.ramp_time, shear.duration);
+  }
+  if (protocol == "amplitude-sweep") {
+    const std::vector<double> gamma0 = log_spaced(shear.gamma0_min, shear.gamma0_max, shear.points);
+    return StrainProtocol::sweep(shear.protocol, gamma0,
+                                 std::vector<double>(gamma0.size(), shear.omega), shear.cycles,
+                                 shear.transient_cycles);
+  }
+  if (protocol == "frequency-sweep") {
+    // From the highest frequency down, as a rheometer's frequency sweep runs.
+    const std::vector<double> omega = log_spaced(shear.omega_max, shear.omega_min, shear.points);
+    return StrainProtocol::sweep(shear.protocol, std::vector<double>(omega.size(), shear.gamma0),
+                                 omega, shear.cycles, shear.transient_cycles);
+  }
+  return StrainProtocol::oscillatory(shear.gamma0, shear.omega, shear.cycles,
+                                     shear.transient_cycles);
+}
 
 Config parse_config(const std::string& toml_text, const std::string& source_name) {
   const toml::table document = parse_toml(toml_text, source_name);
@@ -704,34 +854,7 @@ void validate(const Config& config) {
                fmt::format("{}", config.preparation.max_iterations));
   }
 
-  const ShearConfig& shear = config.shear;
-  if (shear.protocol != "oscillatory")
-    fail_range("shear.protocol", "\"oscillatory\"", quote(shear.protocol));
-  check_non_negative("shear.gamma0", shear.gamma0);
-  check_positive("shear.omega", shear.omega);
-  check_positive("shear.cycles", shear.cycles);
-  if (!(shear.transient_cycles >= 0.0 && shear.transient_cycles < shear.cycles)) {
-    fail_range(
-        "shear.transient_cycles",
-        fmt::format("0 <= transient_cycles < shear.cycles = {}", format_double(shear.cycles)),
-        format_double(shear.transient_cycles));
-  }
-  // The run takes ceil(cycles * 2 pi / (omega dt)) steps (protocol::total_steps), counted in a
-  // 64-bit Step and turned into time as step * dt. Beyond 2^53 steps neither is exact, and
-  // further on the count would overflow its integer; no such run could finish anyway. The same
-  // bound holds for one cycle, which output.every = 0 divides into about 1000 rows
-  // (protocol::auto_output_every rounds the steps per row to an integer).
-  const double steps_per_cycle = 2.0 * std::numbers::pi / shear.omega / dt;
-  if (!(steps_per_cycle <= 0x1p53)) {
-    fail_range("shear.omega", "2 pi / (omega dt) <= 2^53 steps per cycle",
-               fmt::format("{:.3g} steps per cycle (dt = {})", steps_per_cycle, format_double(dt)));
-  }
-  const double steps = shear.cycles * steps_per_cycle;
-  if (!(steps <= 0x1p53)) {
-    fail_range("shear.cycles", "cycles * 2 pi / (omega dt) <= 2^53 steps",
-               fmt::format("{:.3g} steps (omega = {}, dt = {})", steps, format_double(shear.omega),
-                           format_double(dt)));
-  }
+  validate_shear(config.shear, dt);
 
   if (config.output.dir.empty()) fail_range("output.dir", "a non-empty path", "\"\"");
   // A NUL ends the path for the operating system, which would write somewhere else than asked.

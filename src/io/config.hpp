@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "core/strain_protocol.hpp"
+
 namespace granrheo::io {
 
 // One grain species: diameter (units of sigma_0) and how many grains of it.
@@ -57,13 +59,34 @@ struct PreparationConfig {
   std::int64_t max_iterations = 2000000;
 };
 
+// The strain protocol (core/strain_protocol.hpp) and its keys; each protocol reads only its own
+// (docs/protocols.md):
+//   oscillatory      gamma0, omega, cycles, transient_cycles (gamma0 = 0: at rest)
+//   steady           rate, strain, transient_strain
+//   relaxation       gamma0, ramp_time, duration
+//   amplitude-sweep  gamma0_min, gamma0_max, points, omega, cycles, transient_cycles
+//   frequency-sweep  omega_max, omega_min, points, gamma0, cycles, transient_cycles
 struct ShearConfig {
   std::string protocol = "oscillatory";
   double gamma0 = 1.0;
   double omega = 1e-2;
   double cycles = 2.0;
   double transient_cycles = 1.0;
+  double rate = 1e-3;
+  double strain = 5.0;
+  double transient_strain = 1.0;
+  double ramp_time = 10.0;
+  double duration = 1000.0;
+  double gamma0_min = 1e-3;
+  double gamma0_max = 1.0;
+  double omega_min = 1e-3;
+  double omega_max = 1e-1;
+  std::int64_t points = 7;
 };
+
+// The protocols shear.protocol accepts, in the order the docs list them.
+inline constexpr const char* kProtocolNames[] = {"oscillatory", "steady", "relaxation",
+                                                 "amplitude-sweep", "frequency-sweep"};
 
 struct OutputConfig {
   std::string dir = "runs/default";
@@ -123,6 +146,14 @@ void validate(const Config& config);
 
 // The resolved config as TOML text, every key written.
 std::string to_toml(const Config& config);
+
+// The strain protocol of a validated config: the one builder that the run, the models, the
+// readers and the analysis share.
+StrainProtocol strain_protocol(const ShearConfig& shear);
+
+// The points of a sweep: `points` values from `first` to `last`, evenly spaced in log (first
+// and last exactly).
+std::vector<double> log_spaced(double first, double last, std::int64_t points);
 
 // Per-species grain counts as they will be created: explicit species, or `diameters` split
 // evenly over `n` (the remainder going to the first species).

@@ -2,27 +2,50 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <stdexcept>
 #include <system_error>
 
 namespace granrheo::io {
 
+std::string timeseries_header() {
+  std::string header;
+  for (const TimeseriesColumn& column : kTimeseriesColumns) {
+    if (!header.empty()) header += ',';
+    header += column.name;
+  }
+  return header;
+}
+
+const TimeseriesColumn& timeseries_column(std::string_view name) {
+  for (const TimeseriesColumn& column : kTimeseriesColumns) {
+    if (column.name == name) return column;
+  }
+  throw std::out_of_range(fmt::format("timeseries.csv has no column '{}'", name));
+}
+
 TimeseriesWriter::TimeseriesWriter(const std::string& path) : file_(path) {
-  file_.append(std::string(kTimeseriesHeader) + "\n");
+  file_.append(timeseries_header() + "\n");
 }
 
 TimeseriesWriter::TimeseriesWriter(const std::string& path, const FileMark& mark)
     : file_(path, mark) {}
 
 std::string format_row(const protocol::OutputRow& row) {
-  const auto& s = row.stress;
-  return fmt::format(
-      "{},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-      "{:.17g},{:.17g},{},{:.17g},{:.17g}",
-      row.step, row.t, row.cycle, row.transient ? 1 : 0, row.gamma, row.gamma_dot, s.shear_stress,
-      s.shear_stress_elastic, s.shear_stress_dissipative, s.shear_stress_kinetic, s.pressure,
-      s.contact_number, row.network.contact_number_non_rattlers, row.network.rattlers,
-      s.elastic_energy, s.kinetic_energy);
+  std::string text;
+  for (const TimeseriesColumn& column : kTimeseriesColumns) {
+    if (!text.empty()) text += ',';
+    const double value = column.get(row);
+    // Integer columns hold counts below 2^53, exact as doubles.
+    if (column.integer) {
+      fmt::format_to(std::back_inserter(text), "{}", static_cast<std::int64_t>(value));
+    } else {
+      fmt::format_to(std::back_inserter(text), "{:.17g}", value);
+    }
+  }
+  return text;
 }
 
 void TimeseriesWriter::write(const protocol::OutputRow& row) {
@@ -33,40 +56,24 @@ void TimeseriesWriter::flush() { file_.sync(); }
 
 namespace {
 
-// Reads the comma-separated fields of one line in column order.
-class FieldCursor {
- public:
-  FieldCursor(std::string_view line, const std::string& name, std::size_t line_number)
-      : rest_(line), name_(name), line_number_(line_number) {}
-
-  template <class T>
-  T next() {
-    const std::size_t comma = rest_.find(',');
-    const std::string_view field = rest_.substr(0, comma);
-    rest_ = comma == std::string_view::npos ? std::string_view{} : rest_.substr(comma + 1);
-    done_ = comma == std::string_view::npos;
-    T value{};
-    const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
-    if (error != std::errc() || end != field.data() + field.size() || field.empty()) {
-      throw OutputError(
-          fmt::format("{}: line {}: '{}' is not a number", name_, line_number_, field));
-    }
-    return value;
+// The whole field as a number of the column's kind; nullopt-like failure via the bool.
+bool parse_field(std::string_view field, bool integer, double& out) {
+  if (field.empty()) return false;
+  const char* end = field.data() + field.size();
+  if (integer) {
+    std::int64_t value = 0;
+    const auto [stop, error] = std::from_chars(field.data(), end, value);
+    out = static_cast<double>(value);
+    return error == std::errc() && stop == end;
   }
-
-  bool done() const { return done_; }
-
- private:
-  std::string_view rest_;
-  const std::string& name_;
-  std::size_t line_number_;
-  bool done_ = false;
-};
+  const auto [stop, error] = std::from_chars(field.data(), end, out);
+  return error == std::errc() && stop == end;
+}
 
 }  // namespace
 
 std::vector<protocol::OutputRow> parse_rows(std::string_view text, const std::string& name) {
-  const std::string header = std::string(kTimeseriesHeader) + "\n";
+  const std::string header = timeseries_header() + "\n";
   if (text.substr(0, header.size()) != header) {
     throw OutputError(name + ": line 1 is not the timeseries.csv header");
   }
@@ -79,32 +86,52 @@ std::vector<protocol::OutputRow> parse_rows(std::string_view text, const std::st
     if (newline == std::string_view::npos) {
       throw OutputError(fmt::format("{}: line {} has no end", name, line_number));
     }
-    FieldCursor fields(text.substr(0, newline), name, line_number);
+    std::string_view rest = text.substr(0, newline);
     text.remove_prefix(newline + 1);
     protocol::OutputRow row;
-    auto& s = row.stress;
-    row.step = fields.next<Step>();
-    row.t = fields.next<double>();
-    row.cycle = fields.next<std::int64_t>();
-    row.transient = fields.next<int>() != 0;
-    row.gamma = fields.next<double>();
-    row.gamma_dot = fields.next<double>();
-    s.shear_stress = fields.next<double>();
-    s.shear_stress_elastic = fields.next<double>();
-    s.shear_stress_dissipative = fields.next<double>();
-    s.shear_stress_kinetic = fields.next<double>();
-    s.pressure = fields.next<double>();
-    s.contact_number = fields.next<double>();
-    row.network.contact_number_non_rattlers = fields.next<double>();
-    row.network.rattlers = fields.next<std::size_t>();
-    s.elastic_energy = fields.next<double>();
-    s.kinetic_energy = fields.next<double>();
-    if (!fields.done()) {
-      throw OutputError(fmt::format("{}: line {} has more than 16 fields", name, line_number));
+    for (std::size_t c = 0; c < kTimeseriesColumns.size(); ++c) {
+      const TimeseriesColumn& column = kTimeseriesColumns[c];
+      const std::size_t comma = rest.find(',');
+      const std::string_view field = rest.substr(0, comma);
+      const bool last = c + 1 == kTimeseriesColumns.size();
+      if (last != (comma == std::string_view::npos)) {
+        throw OutputError(fmt::format("{}: line {} has {} than {} fields", name, line_number,
+                                      last ? "more" : "fewer", kTimeseriesColumns.size()));
+      }
+      double value = 0.0;
+      if (!parse_field(field, column.integer, value)) {
+        throw OutputError(
+            fmt::format("{}: line {}: '{}' is not a number", name, line_number, field));
+      }
+      column.set(row, value);
+      rest = last ? std::string_view{} : rest.substr(comma + 1);
     }
     rows.push_back(row);
   }
   return rows;
+}
+
+std::vector<protocol::OutputRow> mean_rows(
+    const std::vector<const std::vector<protocol::OutputRow>*>& samples) {
+  if (samples.empty()) return {};
+  std::vector<protocol::OutputRow> mean = *samples.front();
+  const double count = static_cast<double>(samples.size());
+  for (std::size_t r = 0; r < mean.size(); ++r) {
+    for (const TimeseriesColumn& column : kTimeseriesColumns) {
+      if (column.mean == ColumnMean::shared) continue;
+      double sum = 0.0;
+      for (const auto* rows : samples) sum += column.get((*rows)[r]);
+      column.set(mean[r], column.mean == ColumnMean::rounded_mean
+                              ? static_cast<double>(std::llround(sum / count))
+                              : sum / count);
+    }
+    double largest = 0.0;
+    for (const auto* rows : samples) {
+      largest = std::max(largest, (*rows)[r].stress.max_overlap_ratio);
+    }
+    mean[r].stress.max_overlap_ratio = largest;
+  }
+  return mean;
 }
 
 }  // namespace granrheo::io

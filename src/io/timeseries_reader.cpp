@@ -15,7 +15,6 @@
 #include <string_view>
 
 #include "io/timeseries.hpp"
-#include "protocol/oscillatory_run.hpp"
 
 namespace granrheo::io {
 
@@ -142,8 +141,10 @@ RunSeries read_timeseries(const std::string& path, const analysis::Protocol& pro
   if (!line.empty() && line.back() == '\r') line.pop_back();
   const std::vector<std::string_view> header = split(line);
   enum Column { kStep, kT, kTransient, kGamma, kGammaDot, kS, kColumns };
-  constexpr std::array<std::string_view, kColumns> kNames{"step",  "t",         "transient",
-                                                          "gamma", "gamma_dot", "S"};
+  const std::array<std::string_view, kColumns> kNames{
+      timeseries_column("step").name,      timeseries_column("t").name,
+      timeseries_column("transient").name, timeseries_column("gamma").name,
+      timeseries_column("gamma_dot").name, timeseries_column("S").name};
   std::array<std::size_t, kColumns> index{};
   for (int c = 0; c < kColumns; ++c) {
     std::size_t i = 0;
@@ -158,7 +159,9 @@ RunSeries read_timeseries(const std::string& path, const analysis::Protocol& pro
   RunSeries run;
   run.series.protocol = protocol;
   // gamma is written as protocol.strain(t) to 17 digits; allow for a different rounding only.
-  const double strain_tolerance = 1e-9 * protocol.gamma0 + 1e-15;
+  auto strain_tolerance = [&](double gamma) {
+    return 1e-9 * std::max(std::abs(gamma), protocol.gamma0()) + 1e-15;
+  };
   std::size_t line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
@@ -192,12 +195,12 @@ RunSeries read_timeseries(const std::string& path, const analysis::Protocol& pro
       fail(fmt::format("{}:{}: t = {} does not increase (previous row: t = {})", path, line_number,
                        value[kT], run.series.t.back()));
     }
-    if (std::abs(value[kGamma] - protocol.strain(value[kT])) > strain_tolerance) {
+    const double expected = protocol.strain(value[kT]);
+    if (std::abs(value[kGamma] - expected) > strain_tolerance(expected)) {
       fail(fmt::format(
-          "{}:{}: gamma = {} but the protocol of config.toml (gamma0 = {}, omega = {}) gives {} "
-          "at t = {}; the files belong to different runs?",
-          path, line_number, value[kGamma], protocol.gamma0, protocol.omega,
-          protocol.strain(value[kT]), value[kT]));
+          "{}:{}: gamma = {} but the {} protocol of config.toml gives {} at t = {}; the files "
+          "belong to different runs?",
+          path, line_number, value[kGamma], protocol.kind(), expected, value[kT]));
     }
     run.series.t.push_back(value[kT]);
     run.series.gamma.push_back(value[kGamma]);
@@ -219,9 +222,8 @@ RunData read_run(const std::string& dir) {
   RunData run;
   run.dir = dir;
   run.config = load_run_config((fs::path(dir) / "config.toml").string());
-  const ShearConfig& shear = run.config.config.shear;
   run.data = read_timeseries((fs::path(dir) / "timeseries.csv").string(),
-                             analysis::Protocol{shear.gamma0, shear.omega});
+                             strain_protocol(run.config.config.shear));
   return run;
 }
 
@@ -244,7 +246,6 @@ void write_timeseries(const std::string& path, const RunSeries& run) {
     throw std::invalid_argument("write_timeseries: step, transient and series differ in length");
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double period = run.series.protocol.period();
   TimeseriesWriter writer(path);
   for (std::size_t i = 0; i < run.size(); ++i) {
     protocol::OutputRow row;
@@ -252,7 +253,7 @@ void write_timeseries(const std::string& path, const RunSeries& run) {
     row.t = run.series.t[i];
     row.gamma = run.series.gamma[i];
     row.gamma_dot = run.series.gamma_dot[i];
-    row.cycle = static_cast<std::int64_t>(std::floor(row.t / period));
+    row.cycle = run.series.protocol.cycle(row.t);
     row.transient = run.transient[i];
     row.stress.shear_stress = run.series.S[i];
     row.stress.shear_stress_elastic = row.stress.shear_stress_dissipative = nan;

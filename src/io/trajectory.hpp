@@ -15,7 +15,7 @@
 #include <cstdio>
 #include <string>
 
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/shear_run.hpp"
 
 namespace granrheo::io {
 

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -36,12 +37,18 @@ struct FireOptions {
   double dt_shrink = 0.5;
   double alpha_start = 0.1;
   double alpha_shrink = 0.99;
+  // Set asynchronously (SIGINT, SIGTERM): FIRE stops within kFireStopPollIterations
+  // iterations with FireResult::interrupted, so that a stop is prompt even for 1e6 grains.
+  const std::atomic<int>* stop = nullptr;
 };
+
+inline constexpr std::int64_t kFireStopPollIterations = 16;
 
 struct FireResult {
   std::int64_t iterations = 0;
   double max_force = 0.0;
   bool converged = false;
+  bool interrupted = false;  // stopped by FireOptions::stop before it converged
 };
 
 // The force loop in a function of its own: inlined into minimize_fire, gcc allocated its
@@ -68,6 +75,11 @@ FireResult minimize_fire(Particles<D>& particles, const LeesEdwards<D>& boundary
   int steps_since_reset = 0;
   FireResult result;
   for (result.iterations = 0; result.iterations < options.max_iterations; ++result.iterations) {
+    if (options.stop != nullptr && result.iterations % kFireStopPollIterations == 0 &&
+        options.stop->load(std::memory_order_relaxed) != 0) {
+      result.interrupted = true;
+      break;
+    }
     if (list.needs_rebuild()) list.build(particles, boundary);
     MutableArrays<D> force;
     for (int d = 0; d < D; ++d) force[d] = particles.acceleration[d].data();

@@ -36,6 +36,37 @@
 // (triangular) equals the stress at gamma: this checks the Lees-Edwards image offset
 // gamma L_y mod L_x at large strain (for the 10-row triangular box the offset is 10 r, which is
 // 2 r modulo L_x = 8 r: the images are shifted by a nontrivial amount).
+//
+// Slow steady shear (gamma = gamma_dot t, gamma_dot = 1e-5, with eta = 1) up to gamma = 1e-3,
+// far below yield (a bond's length changes by ~gamma r / 2, against an overlap 1 - r = 0.05):
+// the SLLOD equations (paper eqs. 3-4) give the full velocity p/m + gamma_dot y e_x, so grains
+// at the lattice sites with p = 0 already move affinely from t = 0, and in a Bravais lattice the
+// affine motion is an exact solution: every bond r of a grain has a partner -r with the same
+// overlap and the same normal velocity gamma_dot r_x r_y / |r|, so the elastic and the dashpot
+// forces on every grain cancel, p stays 0 and S_kin = 0. There is no start-up transient to wait
+// for (a lab-frame start, grains at rest and the boundary moving, would have one, decaying on the
+// damping time m / (eta Z) of the contact network); the test checks that the peculiar velocities
+// stay at round-off: bond vectors rounded to ~1e-15 L leave forces of ~1e-15 k L unbalanced,
+// which the dashpots hold at velocities ~1e-15 L k / (eta Z) ~ 1e-15; the bound is 1e-13, 2e-9
+// of the streaming velocity gamma_dot L_y. So the stress is that of the affine lattice at every
+// step. The drift adds the exact strain increment times y (integrate/sllod_leapfrog.hpp), so the
+// sites are at x + gamma_n y whatever dt.
+// Dashpot stress of the affine motion: f_dis = -eta gamma_dot (r_x r_y / r) n, so
+//   S_dis = -(1/V) sum_bonds r_x f_dis,y = (eta gamma_dot / V) sum_bonds r_x^2 r_y^2 / r^2,
+// the lattice sum of the k r_x^2 r_y^2 / r^2 term of dS/dgamma with k -> eta gamma_dot:
+//   fcc: S_dis = n eta gamma_dot r^2 / 2,   triangular: S_dis = n eta gamma_dot 3 r^2 / 8,
+// at gamma_dot = 1e-5 1.2% of S at gamma = 1e-3 and 5.6% at 2e-4 for both lattices.
+// Nonlinearity: expanding the bond sums in gamma (S_el is odd, S_dis / gamma_dot even),
+//   fcc:        S_el = G gamma + sqrt(2) k sigma / (16 r^2) gamma^3 + O(gamma^5),
+//               S_dis = n eta gamma_dot (r^2 / 2) (1 + gamma^2 / 2 + O(gamma^4)),
+//   triangular: S_el = G gamma - 9 sqrt(3) k sigma / (128 r) gamma^3 + O(gamma^5),
+//               S_dis = n eta gamma_dot 3 r^2 / 8 (1 + O(gamma^4)),
+// i.e. relative cubic terms of 0.16 gamma^2 (fcc) and -0.35 gamma^2 (triangular) at r = 0.95:
+// at most 3.5e-7 at gamma = 1e-3. The test compares S with the linear prediction
+// G gamma + S_dis to 1.5 times that cubic term plus round-off, and with the prediction including
+// the cubic term to round-off alone: 1e-8 of S (positions of size L ~ 5 take 500 strain
+// increments, each rounded to ~1e-15: at most ~4e-13 in all against bond displacements
+// gamma r_y >= 1.3e-4, i.e. <= 3e-9 relative; the O(gamma^5) terms are 1e-13 relative).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -193,6 +224,77 @@ TEST(Crystal, TriangularAffineShearModulus) { expect_triangular_modulus(0.0); }
 
 TEST(Crystal, TriangularAffineShearModulusAfterOneBondShiftPerRow) {
   expect_triangular_modulus(2.0 / std::sqrt(3.0));
+}
+
+struct ShearedLattice {
+  double modulus;         // G = dS_el / dgamma at gamma = 0 (above)
+  double cubic;           // coefficient of gamma^3 in S_el
+  double dashpot;         // S_dis / (eta gamma_dot) at gamma = 0
+  double dashpot_square;  // relative gamma^2 coefficient of S_dis
+};
+
+// Shears the lattice at gamma_dot = 1e-5 (dt = 0.2) to gamma = 1e-3 and compares S at
+// gamma = 2e-4, 4e-4, ..., 1e-3 with the affine prediction (header).
+template <int D>
+void expect_affine_steady_shear(const std::vector<Vec<D>>& sites, const Box<D>& box,
+                                const ShearedLattice& lattice, const char* name) {
+  const double rate = 1e-5, dt = 0.2, eta = 1.0;
+  auto particles = testing::grains_at<D>(sites, std::vector<double>(sites.size(), 0.5));
+  LeesEdwards<D> boundary(
+      box, [rate](double t) { return rate * t; }, [rate](double) { return rate; });
+  protocol::Simulation<D> simulation(std::move(particles), std::move(boundary),
+                                     contact::spring_dashpot(1.0, eta), dt, 0.3);
+  const Step every = 100;  // strain 2e-4
+  const Step steps = 500;  // strain 1e-3
+  double max_velocity = 0.0;
+  for (Step n = 0; n <= steps; ++n) {
+    if (n % every != 0 || n == 0) {
+      simulation.step(n);
+    } else {
+      const StressSample s = simulation.step_observed(n);
+      const double gamma = simulation.boundary.strain();
+      const double dissipative =
+          eta * rate * lattice.dashpot * (1.0 + lattice.dashpot_square * gamma * gamma);
+      const double linear = lattice.modulus * gamma + eta * rate * lattice.dashpot;
+      const double cubic = lattice.cubic * gamma * gamma * gamma;
+      const double expected = lattice.modulus * gamma + cubic + dissipative;
+      std::cout << "[crystal] " << name << " steady shear gamma=" << gamma
+                << " S=" << s.shear_stress << " S_dis=" << s.shear_stress_dissipative
+                << " S/(G gamma + S_dis,0) - 1=" << s.shear_stress / linear - 1.0
+                << " S/prediction - 1=" << s.shear_stress / expected - 1.0 << "\n";
+      // The linear prediction, to 1.5 times the cubic term (header) plus round-off.
+      EXPECT_NEAR(s.shear_stress, linear, 1.5 * std::abs(cubic) + 1e-8 * std::abs(linear));
+      // With the cubic term and S_dis's gamma^2 term: round-off only (header).
+      EXPECT_NEAR(s.shear_stress, expected, 1e-8 * std::abs(expected));
+      EXPECT_NEAR(s.shear_stress_dissipative, dissipative, 1e-8 * dissipative);
+      // Affine motion: no kinetic stress (peculiar velocities at round-off, checked below).
+      EXPECT_LT(std::abs(s.shear_stress_kinetic), 1e-20);
+    }
+    for (int d = 0; d < D; ++d) {
+      for (double v : simulation.particles.velocity[d]) {
+        max_velocity = std::max(max_velocity, std::abs(v));
+      }
+    }
+  }
+  std::cout << "[crystal] " << name << " steady shear max |peculiar velocity|=" << max_velocity
+            << "\n";
+  EXPECT_LT(max_velocity, 1e-13);  // round-off (header)
+}
+
+TEST(Crystal, FccAffineStressUnderSlowSteadyShear) {
+  const Crystal3 c = fcc(4);
+  const double n = kFccDensity, r = kDistance;
+  expect_affine_steady_shear<3>(
+      c.sites, c.box, {kFccModulus, std::sqrt(2.0) / (16.0 * r * r), n * r * r / 2.0, 0.5}, "fcc");
+}
+
+TEST(Crystal, TriangularAffineStressUnderSlowSteadyShear) {
+  const Crystal2 c = triangular(8, 10);
+  const double n = kTriangularDensity, r = kDistance;
+  expect_affine_steady_shear<2>(
+      c.sites, c.box,
+      {kTriangularModulus, -9.0 * std::sqrt(3.0) / (128.0 * r), n * 3.0 * r * r / 8.0, 0.0},
+      "triangular");
 }
 
 }  // namespace

@@ -20,8 +20,9 @@
 
 #include "io/checkpoint.hpp"
 #include "io/timeseries.hpp"
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/duties.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/run_driver.hpp"
 #include "protocol/simulation.hpp"
 #include "support.hpp"
 
@@ -87,16 +88,14 @@ constexpr std::uint64_t kConfigHash = 0x5eed;
 template <int D>
 class RestartTest {
  public:
-  RestartTest() {
+  explicit RestartTest(StrainProtocol strain = StrainProtocol::oscillatory(0.5, 0.2, 2.0, 0.5)) {
     const double phi = D == 3 ? 0.67 : 0.87;
     // A loosely relaxed packing is enough: the test is about the bits, not the jamming.
     protocol::PackingSpec spec = testing::paper_mix(500, phi, 7);
     spec.fire.force_tolerance = 1e-4;
     spec.fire.max_iterations = 20000;
     packing_ = protocol::prepare_packing<D>(spec);
-    run_.strain = {0.5, 0.2};  // period 31.4: 157 steps of dt = 0.2
-    run_.cycles = 2.0;
-    run_.transient_cycles = 0.5;
+    run_.strain = std::move(strain);  // default: period 31.4, 157 steps of dt = 0.2
     run_.output_every = 3;
   }
 
@@ -113,10 +112,10 @@ class RestartTest {
     std::size_t next_stop = 0;
     int segment = 0;
     while (true) {
-      protocol::Checkpointing<D> hooks;
       std::string checkpoint;
-      hooks.stop_at = next_stop < stops.size() ? stops[next_stop] : -1;
-      hooks.save = [&](protocol::Simulation<D>& simulation, const protocol::RunState& state) {
+      const Step stop_at = next_stop < stops.size() ? stops[next_stop] : -1;
+      typename protocol::Checkpoints<D>::Save save = [&](protocol::Simulation<D>& simulation,
+                                                         const protocol::RunState& state) {
         io::SampleCheckpoint sample;
         sample.run = state;
         sample.box_length.assign(simulation.boundary.box().length.begin(),
@@ -126,20 +125,21 @@ class RestartTest {
         if (state.step == steps()) outcome.final_state = digest(simulation);
       };
       protocol::Packing<D> packing = packing_;
+      protocol::Restore<D> restore;
       if (image) {
         io::SampleCheckpoint first_pass;
         packing = io::checkpoint_packing<D>(*image, first_pass);
-        hooks.restore = [&](protocol::Simulation<D>& simulation, protocol::RunState& state) {
+        restore = [&](protocol::Simulation<D>& simulation, protocol::RunState& state) {
           io::SampleCheckpoint sample;
           io::restore_checkpoint<D>(*image, simulation, sample);
           state = sample.run;
         };
       }
       protocol::ShearRun run = run_;
-      if (record_builds) run.checkpoint_every = 1;
-      auto record = hooks.save;
       if (record_builds) {
-        hooks.save = [&](protocol::Simulation<D>& simulation, const protocol::RunState& state) {
+        run.checkpoint_every = 1;
+        save = [&, record = save](protocol::Simulation<D>& simulation,
+                                  const protocol::RunState& state) {
           outcome.builds_before_step.resize(static_cast<std::size_t>(state.step) + 1);
           outcome.builds_before_step[static_cast<std::size_t>(state.step)] =
               simulation.list.builds();
@@ -147,10 +147,16 @@ class RestartTest {
         };
       }
       omp_set_num_threads(alternate_threads && segment % 2 == 1 ? 2 : 1);
-      outcome.stats = protocol::run_oscillatory<D>(
-          std::move(packing), run,
-          [&](const protocol::OutputRow& row) { outcome.rows.push_back(row_bits(row)); }, {}, {},
-          hooks);
+      // The duties of `granrheo run`, less its files: stop, checkpoints, the stability watch
+      // (which must not change the bits), the guard and the rows.
+      protocol::RunDuties<D> duties;
+      duties.push_back(std::make_unique<protocol::StopRequest<D>>(nullptr, stop_at));
+      duties.push_back(std::make_unique<protocol::Checkpoints<D>>(run.checkpoint_every, 0.0, save));
+      duties.push_back(std::make_unique<protocol::StabilityWatch<D>>(4));
+      duties.push_back(std::make_unique<protocol::BlowUpGuard<D>>());
+      duties.push_back(std::make_unique<protocol::RowSink<D>>(
+          [&](const protocol::OutputRow& row) { outcome.rows.push_back(row_bits(row)); }));
+      outcome.stats = protocol::run_shear<D>(std::move(packing), run, duties, nullptr, restore);
       ++segment;
       if (!outcome.stats.interrupted) break;
       ++outcome.interruptions;
@@ -175,14 +181,6 @@ void expect_same(const Outcome<D>& reference, const Outcome<D>& resumed, const s
   ASSERT_FALSE(reference.final_state.empty());
   EXPECT_EQ(reference.final_state, resumed.final_state) << what << ": final engine state";
   EXPECT_EQ(reference.stats.neighbor_builds, resumed.stats.neighbor_builds) << what;
-  EXPECT_EQ(std::memcmp(&reference.stats.shear_stress_max_last_cycle,
-                        &resumed.stats.shear_stress_max_last_cycle, sizeof(double)),
-            0)
-      << what;
-  EXPECT_EQ(std::memcmp(&reference.stats.shear_stress_min_last_cycle,
-                        &resumed.stats.shear_stress_min_last_cycle, sizeof(double)),
-            0)
-      << what;
 }
 
 template <int D>
@@ -244,6 +242,42 @@ void check_every_kind_of_interruption() {
 }
 
 TEST(Restart, ResumedRunIsBitIdentical3D) { check_every_kind_of_interruption<3>(); }
+
+// The other protocols: interruptions around the steps where the protocol changes its law (the
+// end of a step strain's ramp, the start of a sweep's next point) and a few irregular ones.
+template <int D>
+void check_protocol(const StrainProtocol& strain, const std::string& name) {
+  RestartTest<D> test(strain);
+  const Step steps = test.steps();
+  const Outcome<D> reference = test.run_with_stops({});
+  ASSERT_EQ(reference.interruptions, 0) << name;
+  std::set<Step> points{1, steps / 3, steps - 1};
+  for (const StrainSegment& segment : strain.segments()) {
+    const auto kink = static_cast<Step>(std::llround(segment.t_begin / test.run().dt));
+    for (Step offset : {-1, 0, 1}) points.insert(std::clamp<Step>(kink + offset, 0, steps - 1));
+  }
+  for (Step point : points) {
+    const Outcome<D> single = test.run_with_stops({point});
+    EXPECT_EQ(single.interruptions, 1) << name;
+    expect_same(reference, single, name + ": stopped at step " + std::to_string(point));
+  }
+  const Outcome<D> several = test.run_with_stops({2, 3, steps / 2, steps - 2}, true);
+  EXPECT_EQ(several.interruptions, 4) << name;
+  expect_same(reference, several, name + ": stopped four times");
+}
+
+TEST(Restart, EveryProtocolResumesBitIdentically3D) {
+  check_protocol<3>(StrainProtocol::steady(2e-3, 0.5, 0.1), "steady");
+  check_protocol<3>(StrainProtocol::relaxation(0.05, 10.0, 40.0), "relaxation");
+  check_protocol<3>(StrainProtocol::sweep("amplitude-sweep", {0.05, 0.2}, {0.5, 0.5}, 2.0, 1.0),
+                    "amplitude-sweep");
+}
+
+TEST(Restart, EveryProtocolResumesBitIdentically2D) {
+  check_protocol<2>(StrainProtocol::steady(2e-3, 0.5, 0.1), "steady");
+  check_protocol<2>(StrainProtocol::sweep("frequency-sweep", {0.1, 0.1}, {1.0, 0.5}, 1.0, 0.0),
+                    "frequency-sweep");
+}
 
 TEST(Restart, ResumedRunIsBitIdentical2D) { check_every_kind_of_interruption<2>(); }
 

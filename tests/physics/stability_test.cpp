@@ -14,7 +14,7 @@
 #include <iostream>
 #include <vector>
 
-#include "protocol/oscillatory_run.hpp"
+#include "protocol/run_driver.hpp"
 #include "protocol/simulation.hpp"
 #include "support.hpp"
 

@@ -48,7 +48,7 @@ TEST(Fit, KelvinVoigtRecoversParameters) {
   const double S0 = 0.01, G = 0.5, eta = 3.0;
   std::vector<Series> runs;
   for (double omega : {0.1, 0.01}) {
-    const Protocol p{1e-4, omega};
+    const Protocol p = Protocol::oscillatory(1e-4, omega);
     Series s = sample_protocol(p, p.period() / 100, 300);
     for (std::size_t i = 0; i < s.size(); ++i) s.S[i] = S0 + G * s.gamma[i] + eta * s.gamma_dot[i];
     runs.push_back(s);

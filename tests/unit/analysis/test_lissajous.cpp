@@ -16,7 +16,7 @@ namespace {
 // 4 + 1 + 0 + 9 = 14, sample variance 14/3, standard error sqrt(14/3)/sqrt(4) = sqrt(14/12).
 // The protocol strain repeats each cycle, so the mean strain is gamma(t_k) + 0.05.
 TEST(Lissajous, TwoSamplesMeansAndStandardErrors) {
-  const Protocol p{1.0, 2.0 * std::numbers::pi};
+  const Protocol p = Protocol::oscillatory(1.0, 2.0 * std::numbers::pi);
   const double v[2][2] = {{1.0, 2.0}, {3.0, 6.0}};
   std::vector<Series> samples(2);
   for (std::size_t j = 0; j < 2; ++j) {
@@ -28,7 +28,7 @@ TEST(Lissajous, TwoSamplesMeansAndStandardErrors) {
         const double t = c + (k + 0.5) / 4.0;
         s.t.push_back(t);
         s.gamma.push_back(p.strain(t) + 0.1 * static_cast<double>(j));
-        s.gamma_dot.push_back(p.rate(t));
+        s.gamma_dot.push_back(p.strain_rate(t));
         s.S.push_back(10.0 * k + (c < 2 ? v[j][c] : 1000.0));  // the outlier must be excluded
       }
     }
@@ -48,7 +48,7 @@ TEST(Lissajous, TwoSamplesMeansAndStandardErrors) {
 // A bin with one point has a mean but no standard error; an empty bin has neither. Negative
 // times wrap into [0, 2 pi): t = -0.1 with T = 1 is theta = 0.9 * 2 pi, the last of two bins.
 TEST(Lissajous, SparseBinsAndNegativeTime) {
-  Series s{Protocol{1.0, 2.0 * std::numbers::pi}, {-0.1}, {0.3}, {0.0}, {5.0}};
+  Series s{Protocol::oscillatory(1.0, 2.0 * std::numbers::pi), {-0.1}, {0.3}, {0.0}, {5.0}};
   const std::vector<PhaseBin> bins = phase_bins(std::span<const Series>(&s, 1), -1.0, 1.0, 2);
   EXPECT_EQ(bins[0].count, 0u);
   EXPECT_TRUE(std::isnan(bins[0].S_mean));

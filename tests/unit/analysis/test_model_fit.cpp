@@ -13,7 +13,7 @@ namespace {
 std::vector<Series> generate(const Model& m, double gamma0 = 1.0) {
   std::vector<Series> runs;
   for (double omega : {1e-1, 1e-2, 1e-3, 1e-4}) {
-    const Protocol p{gamma0, omega};
+    const Protocol p = Protocol::oscillatory(gamma0, omega);
     runs.push_back(simulate(m, p, p.period() / 200.0, 401));
   }
   return runs;

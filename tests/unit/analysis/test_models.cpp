@@ -16,10 +16,10 @@ constexpr double pi = std::numbers::pi;
 Series at_phases(const Protocol& p, std::initializer_list<double> thetas) {
   Series s{p, {}, {}, {}, {}};
   for (double th : thetas) {
-    const double t = th / p.omega;
+    const double t = th / p.omega();
     s.t.push_back(t);
     s.gamma.push_back(p.strain(t));
-    s.gamma_dot.push_back(p.rate(t));
+    s.gamma_dot.push_back(p.strain_rate(t));
     s.S.push_back(0.0);
   }
   return s;
@@ -32,7 +32,7 @@ Series at_phases(const Protocol& p, std::initializer_list<double> thetas) {
 //   th = 3pi/2      yielded the other way, gamma_dot = -w:   S = -G gamma_c - eta w
 //   th = 2pi + c    after the reversal at gamma = 0, gamma = 0.03: gamma_E = -0.06 + 0.03
 const double c = std::acos(0.97);
-const Protocol protocol{1.0, 0.01};
+const Protocol protocol = Protocol::oscillatory(1.0, 0.01);
 const double expected_ge[5] = {0.03, 0.06, 0.03, -0.06, -0.03};
 
 TEST(Models, ElasticStrainThroughReversals) {
@@ -43,7 +43,7 @@ TEST(Models, ElasticStrainThroughReversals) {
 
 TEST(Models, ElasticBinghamHandValues) {
   const ElasticBingham m{};  // G = 0.02, eta = 0.06, gamma_c = 0.06
-  const double w = protocol.omega;
+  const double w = protocol.omega();
   const std::vector<double> S =
       m.stress(at_phases(protocol, {c, pi / 2, pi + c, 1.5 * pi, 2 * pi + c}));
   EXPECT_NEAR(S[0], 0.02 * 0.03, 1e-15);              // paper eq. (9), elastic branch
@@ -57,7 +57,7 @@ TEST(Models, ElasticBinghamHandValues) {
 // gamma_dot = w sin(th): sin c = sqrt(1 - 0.97^2) on the rise, -sin c after the reversal.
 TEST(Models, OtsukiHayakawaHandValues) {
   const OtsukiHayakawa m{};  // G = 0.02, eta' = 0.06, gamma_c = 0.06, p = 0.4
-  const double w = protocol.omega, sc = std::sqrt(1.0 - 0.97 * 0.97);
+  const double w = protocol.omega(), sc = std::sqrt(1.0 - 0.97 * 0.97);
   const std::vector<double> S =
       m.stress(at_phases(protocol, {c, pi / 2, pi + c, 1.5 * pi, 2 * pi + c}));
   const double visc[5] = {std::pow(w * sc, 0.4), std::pow(w, 0.4), -std::pow(w * sc, 0.4),
@@ -70,7 +70,7 @@ TEST(Models, OtsukiHayakawaHandValues) {
 // Without the protocol (omega = 0: follow the samples' strain only), dense samples that hit
 // the turning points (N even, t = k pi / w are samples) give the same gamma_E as with it.
 TEST(Models, SampleIncrementsMatchExactWhenTurningPointsAreSampled) {
-  Series exact = sample_protocol(Protocol{1.0, 0.1}, 2 * pi / 0.1 / 400, 1201);
+  Series exact = sample_protocol(Protocol::oscillatory(1.0, 0.1), 2 * pi / 0.1 / 400, 1201);
   Series plain = exact;
   plain.protocol = Protocol{};
   const std::vector<double> a = elastic_strain(exact, 0.06), b = elastic_strain(plain, 0.06);
@@ -79,7 +79,7 @@ TEST(Models, SampleIncrementsMatchExactWhenTurningPointsAreSampled) {
 
 TEST(Models, KelvinVoigtAndSimulate) {
   const Model m = make_model("kelvin-voigt");
-  const Series s = simulate(m, Protocol{0.5, 0.2}, 0.7, 50);
+  const Series s = simulate(m, Protocol::oscillatory(0.5, 0.2), 0.7, 50);
   for (std::size_t i = 0; i < s.size(); ++i) {
     EXPECT_DOUBLE_EQ(s.S[i], 0.02 * s.gamma[i] + 0.06 * s.gamma_dot[i]);  // paper eq. (8)
   }

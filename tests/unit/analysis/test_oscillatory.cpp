@@ -15,7 +15,7 @@ constexpr double pi = std::numbers::pi;
 template <class F>
 Series make_series(const Protocol& p, double dt, std::size_t count, double t0, F stress) {
   Series s = sample_protocol(p, dt, count, t0);
-  for (std::size_t i = 0; i < s.size(); ++i) s.S[i] = stress(p.omega * s.t[i]);
+  for (std::size_t i = 0; i < s.size(); ++i) s.S[i] = stress(p.omega() * s.t[i]);
   return s;
 }
 
@@ -24,13 +24,13 @@ Series make_series(const Protocol& p, double dt, std::size_t count, double t0, F
 // least-squares fit recovers exactly (to rounding) even with 97.3 samples per cycle and a window
 // that is not an exact number of periods long.
 TEST(Oscillatory, PureSinusoidExactModuli) {
-  const Protocol p{0.5, 0.3};
+  const Protocol p = Protocol::oscillatory(0.5, 0.3);
   const double S0 = 0.1, Gs = 2.0, Gl = 0.7;
   const double dt = p.period() / 97.3;
   // 3 cycles cut from a longer run, as a caller would select them.
   const Series run = make_series(p, dt, 500, 1.7, [&](double th) {
-    return S0 + Gs * (p.gamma0 * (1.0 - std::cos(th)) - p.gamma0) +
-           Gl / p.omega * p.gamma0 * p.omega * std::sin(th);
+    return S0 + Gs * (p.gamma0() * (1.0 - std::cos(th)) - p.gamma0()) +
+           Gl / p.omega() * p.gamma0() * p.omega() * std::sin(th);
   });
   const Series s = select_window(run, run.t[40], run.t[40] + 3 * p.period() - 0.5 * dt);
   const OscillatoryResult r = analyze_oscillatory(s);
@@ -43,11 +43,11 @@ TEST(Oscillatory, PureSinusoidExactModuli) {
   EXPECT_NEAR(r.I3_I1, 0.0, 1e-10);
   // Linear response: every EHM measure collapses onto the first harmonic.
   EXPECT_NEAR(r.e[1], Gs, 1e-10);
-  EXPECT_NEAR(r.v[1], Gl / p.omega, 1e-9);
+  EXPECT_NEAR(r.v[1], Gl / p.omega(), 1e-9);
   EXPECT_NEAR(r.G_M, Gs, 1e-10);
   EXPECT_NEAR(r.G_L, Gs, 1e-10);
-  EXPECT_NEAR(r.eta_M, Gl / p.omega, 1e-9);
-  EXPECT_NEAR(r.eta_L, Gl / p.omega, 1e-9);
+  EXPECT_NEAR(r.eta_M, Gl / p.omega(), 1e-9);
+  EXPECT_NEAR(r.eta_L, Gl / p.omega(), 1e-9);
   EXPECT_LT(r.residual_rms, 1e-12);
 }
 
@@ -56,17 +56,17 @@ TEST(Oscillatory, PureSinusoidExactModuli) {
 // to rounding, for a closed window (last sample = first + m T) and a half-open one (the closing
 // segment supplies the missing last interval).
 TEST(Oscillatory, SinusoidDissipatedEnergy) {
-  const Protocol p{0.2, 2.0};
+  const Protocol p = Protocol::oscillatory(0.2, 2.0);
   const double Gs = 1.3, Gl = 0.4;
-  const auto S = [&](double th) { return p.gamma0 * (-Gs * std::cos(th) + Gl * std::sin(th)); };
+  const auto S = [&](double th) { return p.gamma0() * (-Gs * std::cos(th) + Gl * std::sin(th)); };
   const double dt = p.period() / 64.0;
   for (std::size_t count : {2 * 64 + 1, 2 * 64}) {
     const OscillatoryResult r = analyze_oscillatory(make_series(p, dt, count, 0.0, S));
     EXPECT_EQ(r.cycles, 2);
-    EXPECT_NEAR(r.energy_per_cycle, pi * p.gamma0 * p.gamma0 * Gl, 1e-12);
+    EXPECT_NEAR(r.energy_per_cycle, pi * p.gamma0() * p.gamma0() * Gl, 1e-12);
     // S_max = gamma0 |G*| is attained only between samples; 64 samples/cycle get within
     // 1 - cos(pi/64) ~ 1.2e-3.
-    EXPECT_NEAR(r.S_max, p.gamma0 * std::hypot(Gs, Gl), 1.5e-3 * p.gamma0 * std::hypot(Gs, Gl));
+    EXPECT_NEAR(r.S_max, p.gamma0() * std::hypot(Gs, Gl), 1.5e-3 * p.gamma0() * std::hypot(Gs, Gl));
   }
 }
 
@@ -79,7 +79,7 @@ TEST(Oscillatory, SinusoidDissipatedEnergy) {
 //   eta'_L = sigma''(pi/2) / (gamma0 w),
 // by central differences (step 1e-5: error ~1e-10 relative, tolerance 1e-7).
 TEST(Oscillatory, ThirdHarmonicRatiosAndEwoldtMeasures) {
-  const Protocol p{0.8, 0.05};
+  const Protocol p = Protocol::oscillatory(0.8, 0.05);
   const double a1 = 1.0, b1 = -2.0, a3 = 0.3, b3 = 0.25, a5 = -0.1, b5 = 0.05;
   const auto S = [&](double th) {
     return 0.4 + a1 * std::sin(th) + b1 * std::cos(th) + a3 * std::sin(3 * th) +
@@ -91,12 +91,12 @@ TEST(Oscillatory, ThirdHarmonicRatiosAndEwoldtMeasures) {
   EXPECT_NEAR(r.a[3], a3, 1e-12);
   EXPECT_NEAR(r.b[5], b5, 1e-12);
   // e_n = -b_n / gamma0 (header derivation), in particular e3 = -G'_3 in this phase.
-  EXPECT_NEAR(r.e[3], -b3 / p.gamma0, 1e-12);
+  EXPECT_NEAR(r.e[3], -b3 / p.gamma0(), 1e-12);
   EXPECT_NEAR(r.e[3], -r.Gp[3], 1e-12);
 
   const auto elastic = [&](double th) { return 0.5 * (S(th) - S(pi - th)); };
   const auto viscous = [&](double th) { return 0.5 * (S(th) - S(-th)); };
-  const double h = 1e-5, g0 = p.gamma0, rate0 = p.gamma0 * p.omega;
+  const double h = 1e-5, g0 = p.gamma0(), rate0 = p.gamma0() * p.omega();
   const double GM = (elastic(pi / 2 + h) - elastic(pi / 2 - h)) / (2 * h) / g0;
   const double GL = elastic(pi) / g0;
   const double etaM = (viscous(h) - viscous(-h)) / (2 * h) / rate0;
@@ -121,7 +121,7 @@ TEST(Oscillatory, ThirdHarmonicRatiosAndEwoldtMeasures) {
 // relative error (pi/M)^2/12 ~ 8e-7; tolerance 1e-5.
 // S_max = S_y, so the perfect-plastic ratio is 1.
 TEST(Oscillatory, PerfectlyPlasticSquareLoop) {
-  const Protocol p{1.0, 0.01};
+  const Protocol p = Protocol::oscillatory(1.0, 0.01);
   const double Sy = 0.7;
   const std::size_t N = 2000, cycles = 2;
   Series s = sample_protocol(p, p.period() / N, cycles * N + 1);
@@ -130,7 +130,7 @@ TEST(Oscillatory, PerfectlyPlasticSquareLoop) {
     s.S[i] = (k == 0 || k == N / 2) ? 0.0 : (k < N / 2 ? Sy : -Sy);
   }
   const OscillatoryResult r = analyze_oscillatory(s);
-  const double v1 = 4.0 * Sy / (pi * p.gamma0 * p.omega);
+  const double v1 = 4.0 * Sy / (pi * p.gamma0() * p.omega());
   EXPECT_NEAR(r.v[1], v1, 1e-4 * v1);
   EXPECT_NEAR(r.v[3], -v1 / 3.0, 1e-4 * v1 / 3.0);
   EXPECT_NEAR(r.v[5], v1 / 5.0, 1e-4 * v1 / 5.0);
@@ -138,13 +138,13 @@ TEST(Oscillatory, PerfectlyPlasticSquareLoop) {
   EXPECT_NEAR(r.I3_I1, 1.0 / 3.0, 1e-4);
   EXPECT_NEAR(r.I5_I1, 1.0 / 5.0, 1e-4);
   EXPECT_NEAR(r.G_storage, 0.0, 1e-12);
-  EXPECT_NEAR(r.energy_per_cycle, 4.0 * p.gamma0 * Sy, 1e-5 * 4.0 * p.gamma0 * Sy);
+  EXPECT_NEAR(r.energy_per_cycle, 4.0 * p.gamma0() * Sy, 1e-5 * 4.0 * p.gamma0() * Sy);
   EXPECT_NEAR(r.S_max, Sy, 1e-12);
   EXPECT_NEAR(r.plastic_ratio, 1.0, 1e-5);
 }
 
 TEST(Oscillatory, RejectsBadInput) {
-  const Protocol p{1.0, 1.0};
+  const Protocol p = Protocol::oscillatory(1.0, 1.0);
   EXPECT_THROW(analyze_oscillatory(sample_protocol(p, p.period() / 10, 15)), std::invalid_argument);
   EXPECT_THROW(analyze_oscillatory(sample_protocol(p, p.period() / 100, 40)),
                std::invalid_argument);  // less than a cycle

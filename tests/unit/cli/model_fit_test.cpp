@@ -68,7 +68,7 @@ std::vector<Row> read_rows(const fs::path& csv) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, granrheo::io::kTimeseriesHeader);
+  EXPECT_EQ(line, granrheo::io::timeseries_header());
   std::vector<Row> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> f;

@@ -26,8 +26,8 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
+#include "core/strain_protocol.hpp"
 #include "integrate/reference_forces.hpp"
-#include "protocol/oscillatory_strain.hpp"
 #include "protocol/preparation.hpp"
 #include "protocol/simulation.hpp"
 
@@ -402,7 +402,7 @@ struct ShearRunReport {
 
 template <int D>
 ShearRunReport run_sheared(protocol::Packing<D> packing, bool ignore_displacement, Step steps) {
-  const protocol::OscillatoryStrain strain{1.0, 0.05};
+  const StrainProtocol strain = StrainProtocol::oscillatory(1.0, 0.05);
   LeesEdwards<D> boundary(
       packing.box, [strain](double t) { return strain.strain(t); },
       [strain](double t) { return strain.strain_rate(t); });

@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
+#include "core/strain_protocol.hpp"
 #include "integrate/reference_forces.hpp"
 #include "observe/stress.hpp"
-#include "protocol/oscillatory_strain.hpp"
 #include "protocol/preparation.hpp"
 #include "protocol/simulation.hpp"
 
@@ -29,7 +29,7 @@ namespace granrheo {
 namespace {
 
 template <int D>
-LeesEdwards<D> oscillating(const Box<D>& box, const protocol::OscillatoryStrain& strain) {
+LeesEdwards<D> oscillating(const Box<D>& box, const StrainProtocol& strain) {
   return LeesEdwards<D>(
       box, [strain](double t) { return strain.strain(t); },
       [strain](double t) { return strain.strain_rate(t); });
@@ -95,7 +95,7 @@ void expect_stress_series_matches_reference(std::int64_t grains, double phi, int
   spec.fire.max_iterations = 100000;
   const protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
   ASSERT_TRUE(packing.relaxation.converged);
-  const protocol::OscillatoryStrain strain{1.0, 0.05};  // strain rate up to 0.05
+  const StrainProtocol strain = StrainProtocol::oscillatory(1.0, 0.05);  // strain rate up to 0.05
   const auto law = contact::spring_dashpot(1.0, 1.0);
   const double dt = 0.2;
   protocol::Simulation<D> engine(packing.particles, oscillating<D>(packing.box, strain), law, dt,

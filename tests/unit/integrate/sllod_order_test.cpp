@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
-#include "protocol/oscillatory_strain.hpp"
+#include "core/strain_protocol.hpp"
 #include "protocol/simulation.hpp"
 
 namespace granrheo {
@@ -55,7 +55,7 @@ std::vector<Vec<2>> run(double dt, int corrections) {
   testing::randomize_velocities(particles, 0.01, 17);  // indexed by creation order = id here
   std::array<std::vector<double>, 2> initial_velocity = particles.velocity;
 
-  const protocol::OscillatoryStrain strain{0.02, 0.3};
+  const StrainProtocol strain = StrainProtocol::oscillatory(0.02, 0.3);
   LeesEdwards<2> boundary(
       crystal_box(), [strain](double t) { return strain.strain(t); },
       [strain](double t) { return strain.strain_rate(t); });

@@ -50,7 +50,6 @@ struct Fixture {
                        contact::spring_dashpot(1.0, 1.0), 0.1, 0.3);
     for (Step n = 0; n < 7; ++n) simulation->step(n);
     sample.run.step = 7;
-    sample.run.shear_stress_max_last_cycle = 0.25;
     sample.run.wall_time_s = 1.5;
     sample.rows = 3;
     sample.timeseries = {123, 456};
@@ -82,7 +81,6 @@ TEST(Checkpoint, RoundTripsEveryField) {
   SampleCheckpoint sample;
   protocol::Packing<2> packing = checkpoint_packing<2>(image, sample);
   EXPECT_EQ(sample.run.step, 7);
-  EXPECT_EQ(sample.run.shear_stress_max_last_cycle, 0.25);
   EXPECT_EQ(sample.run.wall_time_s, 1.5);
   EXPECT_EQ(sample.rows, 3);
   EXPECT_EQ(sample.timeseries.bytes, 123);
@@ -393,7 +391,7 @@ TEST(Timeseries, ParsedRowsFormatTheSame) {
     EXPECT_EQ(parsed[i].t, rows[i].t);
   }
   EXPECT_THROW(parse_rows("step,t\n", path), OutputError);
-  EXPECT_THROW(parse_rows(std::string(kTimeseriesHeader) + "\n1,2,3", path), OutputError);
+  EXPECT_THROW(parse_rows(timeseries_header() + "\n1,2,3", path), OutputError);
 }
 
 }  // namespace

@@ -17,9 +17,10 @@
 #include <vector>
 
 #include "io/config.hpp"
+#include "protocol/duties.hpp"
 #include "protocol/ensemble.hpp"
-#include "protocol/oscillatory_run.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/run_driver.hpp"
 
 namespace granrheo::io {
 namespace {
@@ -197,25 +198,36 @@ protocol::PackingSpec tiny_spec() {
 // sheared cell is visibly tilted and grains cross its faces.
 protocol::ShearRun twenty_steps() {
   protocol::ShearRun run;
-  run.strain = {0.6, 0.2};
   run.dt = 0.2;
-  run.cycles = 20 * run.dt / run.strain.period();
-  run.transient_cycles = 0.0;
+  run.strain = StrainProtocol::oscillatory(0.6, 0.2, 20 * run.dt / (2.0 * std::numbers::pi / 0.2));
   run.output_every = 5;
   run.trajectory_every = 5;
   return run;
 }
 
-TEST(TrajectoryHook, RunOscillatoryCallsItEveryFewSteps) {
+// The duties of a run that records its rows and frames.
+protocol::RunDuties<2> recording(const protocol::ShearRun& run,
+                                 std::function<void(const protocol::OutputRow&)> rows,
+                                 std::function<void(const protocol::Frame&)> frames) {
+  protocol::RunDuties<2> duties;
+  if (run.trajectory_every > 0) {
+    duties.push_back(
+        std::make_unique<protocol::Frames<2>>(run.trajectory_every, std::move(frames)));
+  }
+  duties.push_back(std::make_unique<protocol::RowSink<2>>(std::move(rows)));
+  return duties;
+}
+
+TEST(TrajectoryHook, RunCallsItEveryFewSteps) {
   const protocol::PackingSpec spec = tiny_spec();
   const protocol::ShearRun run = twenty_steps();
   ASSERT_EQ(protocol::total_steps(run), 20);
   std::vector<OwnedFrame> frames;
   std::map<Step, protocol::OutputRow> rows;
-  protocol::run_oscillatory<2>(
-      protocol::prepare_packing<2>(spec), run,
-      [&](const protocol::OutputRow& row) { rows[row.step] = row; }, {},
-      [&](const protocol::Frame& frame) { frames.emplace_back(frame); });
+  protocol::run_shear<2>(protocol::prepare_packing<2>(spec), run,
+                         recording(
+                             run, [&](const protocol::OutputRow& row) { rows[row.step] = row; },
+                             [&](const protocol::Frame& frame) { frames.emplace_back(frame); }));
   ASSERT_EQ(frames.size(), 4u);
   const double side = protocol::packing_box_side(spec, 2);
   std::map<std::uint32_t, double> radius_of;
@@ -279,9 +291,10 @@ TEST(TrajectoryHook, OffByDefault) {
   protocol::ShearRun run = twenty_steps();
   run.trajectory_every = 0;
   int calls = 0;
-  protocol::run_oscillatory<2>(
-      protocol::prepare_packing<2>(tiny_spec()), run, [](const protocol::OutputRow&) {}, {},
-      [&](const protocol::Frame&) { ++calls; });
+  protocol::run_shear<2>(
+      protocol::prepare_packing<2>(tiny_spec()), run,
+      recording(
+          run, [](const protocol::OutputRow&) {}, [&](const protocol::Frame&) { ++calls; }));
   EXPECT_EQ(calls, 0);
 }
 
@@ -290,10 +303,16 @@ TEST(TrajectoryHook, EnsembleTagsFramesBySample) {
   protocol::ShearRun run = twenty_steps();
   run.trajectory_every = 10;
   std::array<std::vector<Step>, 2> steps;
-  const auto results = protocol::run_ensemble<2>(
-      tiny_spec(), run, 2, {}, {}, {}, [&](int sample, const protocol::Frame& frame) {
-        steps[static_cast<std::size_t>(sample)].push_back(frame.step);
-      });
+  protocol::SampleHooks<2> hooks;
+  hooks.duties = [&](int sample) {
+    protocol::RunDuties<2> duties;
+    duties.push_back(std::make_unique<protocol::Frames<2>>(
+        run.trajectory_every, [&steps, sample](const protocol::Frame& frame) {
+          steps[static_cast<std::size_t>(sample)].push_back(frame.step);
+        }));
+    return duties;
+  };
+  const auto results = protocol::run_ensemble<2>(tiny_spec(), run, 2, hooks);
   ASSERT_EQ(results.size(), 2u);
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_TRUE(results[k].error.empty()) << results[k].error;

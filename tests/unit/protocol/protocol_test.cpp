@@ -11,17 +11,17 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
+#include "core/strain_protocol.hpp"
 #include "core/units.hpp"
-#include "protocol/oscillatory_run.hpp"
-#include "protocol/oscillatory_strain.hpp"
 #include "protocol/preparation.hpp"
+#include "protocol/run_driver.hpp"
 
 namespace granrheo::protocol {
 namespace {
 
 // Paper eqs. 5-6: gamma = gamma0 (1 - cos(omega t)), gamma_dot = gamma0 omega sin(omega t).
-TEST(OscillatoryStrain, ValuesAndDerivative) {
-  const OscillatoryStrain strain{1.5, 0.05};
+TEST(StrainProtocol, OscillatoryValuesAndDerivative) {
+  const StrainProtocol strain = StrainProtocol::oscillatory(1.5, 0.05, 2.0, 1.0);
   EXPECT_EQ(strain.strain(0.0), 0.0);
   EXPECT_EQ(strain.strain_rate(0.0), 0.0);
   EXPECT_NEAR(strain.period(), 2.0 * std::numbers::pi / 0.05, 1e-12);
@@ -36,31 +36,103 @@ TEST(OscillatoryStrain, ValuesAndDerivative) {
     const double difference = (strain.strain(t + h) - strain.strain(t - h)) / (2.0 * h);
     EXPECT_NEAR(strain.strain_rate(t), difference, 1e-8) << t;
   }
+  EXPECT_EQ(strain.duration(), 2.0 * strain.period());
+  EXPECT_TRUE(strain.transient(strain.period() * 0.999));
+  EXPECT_FALSE(strain.transient(strain.period() * 1.001));
+  EXPECT_EQ(strain.cycle(strain.period() * 0.999), 0);
+  EXPECT_EQ(strain.cycle(strain.period() * 1.001), 1);
 }
 
-// total_steps = ceil(cycles * period / dt), an exact multiple not gaining a step.
+// Steady shear: gamma = rate t up to the total strain, the first transient_strain transient.
+TEST(StrainProtocol, Steady) {
+  const StrainProtocol strain = StrainProtocol::steady(1e-3, 2.0, 0.5);
+  EXPECT_EQ(strain.duration(), 2000.0);
+  EXPECT_EQ(strain.strain(1000.0), 1.0);
+  EXPECT_EQ(strain.strain_rate(1234.0), 1e-3);
+  EXPECT_TRUE(strain.transient(499.0));
+  EXPECT_FALSE(strain.transient(501.0));
+  EXPECT_EQ(strain.cycle(1500.0), 0);
+  EXPECT_FALSE(strain.periodic());
+  EXPECT_THROW(StrainProtocol::steady(0.0, 1.0, 0.0), std::invalid_argument);
+}
+
+// Step strain: a linear ramp to gamma0 over ramp_time, then held; at the kink the rate is the
+// mean of its two sides.
+TEST(StrainProtocol, RelaxationRampAndHold) {
+  const StrainProtocol strain = StrainProtocol::relaxation(0.02, 10.0, 100.0);
+  ASSERT_EQ(strain.segments().size(), 2u);
+  EXPECT_EQ(strain.duration(), 110.0);
+  EXPECT_NEAR(strain.strain(5.0), 0.01, 1e-17);
+  EXPECT_EQ(strain.strain_rate(5.0), 0.002);
+  EXPECT_NEAR(strain.strain(10.0), 0.02, 1e-17);
+  EXPECT_NEAR(strain.strain(60.0), 0.02, 1e-17);
+  EXPECT_EQ(strain.strain_rate(60.0), 0.0);
+  EXPECT_EQ(strain.strain_rate(10.0), 0.001);  // (0.002 + 0) / 2
+  EXPECT_TRUE(strain.transient(9.9));
+  EXPECT_FALSE(strain.transient(10.0));
+  // Turning points: only the kink lies in (0, 110].
+  EXPECT_EQ(strain.breakpoints(0.0, 110.0), std::vector<double>{10.0});
+}
+
+// A sweep's points join at rest: after whole cycles gamma and gamma_dot are back to where the
+// point began (to round-off), so strain and rate are continuous across the points.
+TEST(StrainProtocol, SweepPointsJoinContinuously) {
+  const std::vector<double> gamma0{0.01, 0.1, 1.0};
+  const std::vector<double> omega{0.1, 0.05, 0.02};
+  const StrainProtocol strain = StrainProtocol::sweep("frequency-sweep", gamma0, omega, 3.0, 1.0);
+  ASSERT_EQ(strain.segments().size(), 3u);
+  double t = 0.0;
+  std::int64_t cycles = 0;
+  for (std::size_t p = 0; p < 3; ++p) {
+    const StrainSegment& s = strain.segments()[p];
+    EXPECT_EQ(s.t_begin, t);
+    EXPECT_EQ(s.cycles_before, cycles);
+    EXPECT_NEAR(s.t_end - s.t_begin, 3.0 * 2.0 * std::numbers::pi / omega[p], 1e-9);
+    EXPECT_NEAR(s.transient_end - s.t_begin, 2.0 * std::numbers::pi / omega[p], 1e-9);
+    // Round-off of cos(2 pi k) at t ~ 1e3: ~1e-16 relative to gamma0.
+    EXPECT_NEAR(strain.strain(s.t_end - 1e-9), strain.strain(s.t_end), 1e-9);
+    EXPECT_NEAR(strain.strain(s.t_end), 0.0, 1e-12);
+    EXPECT_NEAR(strain.strain_rate(s.t_end), 0.0, 1e-12);
+    EXPECT_EQ(strain.segment_index(0.5 * (s.t_begin + s.t_end)), p);
+    t = s.t_end;
+    cycles += 3;
+  }
+  // The cycle count runs over the whole sweep.
+  const StrainSegment& last = strain.segments().back();
+  EXPECT_EQ(strain.cycle(last.t_begin + 1.5 * last.period()), 7);
+  // Reversals at t_begin + k pi / omega, and the point starts.
+  const std::vector<double> points = strain.breakpoints(0.0, strain.segments()[0].t_end);
+  ASSERT_EQ(points.size(), 6u);
+  EXPECT_NEAR(points[0], std::numbers::pi / 0.1, 1e-12);
+}
+
+// total_steps = ceil(duration / dt), an exact multiple not gaining a step.
 TEST(ShearRun, TotalStepsAndOutputInterval) {
   ShearRun run;
   run.dt = 0.2;
-  run.strain = {1.0, 2.0 * std::numbers::pi / 20.0};  // period 20 = 100 steps (up to round-off)
-  run.cycles = 2.0;
+  // period 20 = 100 steps (up to round-off)
+  run.strain = StrainProtocol::oscillatory(1.0, 2.0 * std::numbers::pi / 20.0, 2.0);
   EXPECT_EQ(total_steps(run), 200);
-  run.cycles = 1.5;
+  run.strain = StrainProtocol::oscillatory(1.0, 2.0 * std::numbers::pi / 20.0, 1.5);
   EXPECT_EQ(total_steps(run), 150);
   // 3 periods of 2 steps: cycles * period / dt evaluates to 6.000000000000001 in doubles, which
   // the allowance keeps at 6 (a bare ceil would give 7).
-  run.strain = {1.0, 2.0 * std::numbers::pi / 0.4};
-  run.cycles = 3.0;
-  ASSERT_GT(run.cycles * run.strain.period() / run.dt, 6.0);
+  run.strain = StrainProtocol::oscillatory(1.0, 2.0 * std::numbers::pi / 0.4, 3.0);
+  ASSERT_GT(run.strain.duration() / run.dt, 6.0);
   EXPECT_EQ(total_steps(run), 6);
-  run.strain = {1.0, 0.05};  // period 125.66: 628.3 steps per cycle
-  run.cycles = 2.0;
-  EXPECT_EQ(total_steps(run), 1257);  // ceil(1256.64)
-  // output_every = max(1, round(steps per cycle / rows per cycle))
-  EXPECT_EQ(auto_output_every(run, 100.0), 6);  // 6.28
-  EXPECT_EQ(auto_output_every(run, 10.0), 63);  // 62.83
-  EXPECT_EQ(auto_output_every(run), 1);         // 1000 rows: 0.63 rounds to 1
-  EXPECT_EQ(auto_output_every(run, 1e6), 1);    // never 0
+  run.strain = StrainProtocol::oscillatory(1.0, 0.05, 2.0);  // 628.3 steps per cycle
+  EXPECT_EQ(total_steps(run), 1257);                         // ceil(1256.64)
+  // output_every = max(1, round(steps per cycle / 1000)): 0.63 rounds to 1.
+  EXPECT_EQ(auto_output_every(run), 1);
+  run.strain = StrainProtocol::oscillatory(1.0, 1e-3, 2.0);  // 31416 steps per cycle
+  EXPECT_EQ(auto_output_every(run), 31);
+  // A frequency sweep: 200 rows per shortest period (314.16 / 0.2 / 200 = 7.85).
+  run.strain = StrainProtocol::sweep("frequency-sweep", {1.0, 1.0}, {0.02, 0.005}, 1.0, 0.0);
+  EXPECT_EQ(auto_output_every(run), 8);
+  // Steady at 1e-4: a row per 1e-3 of strain is 50 steps, sooner than 2000 rows in all.
+  run.strain = StrainProtocol::steady(1e-4, 10.0, 1.0);
+  EXPECT_EQ(total_steps(run), 500000);
+  EXPECT_EQ(auto_output_every(run), 50);
 }
 
 // Box side L = (sum_s N_s v(sigma_s) / phi)^(1/d) with v the disk area / sphere volume.

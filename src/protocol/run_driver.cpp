@@ -1,0 +1,162 @@
+#include "protocol/run_driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/normal_contact.hpp"
+
+namespace granrheo::protocol {
+
+Step total_steps(const ShearRun& run) {
+  // The small allowance keeps an exact multiple (e.g. a period of 100 dt) from gaining a step.
+  return static_cast<Step>(std::ceil(run.strain.duration() / run.dt - 1e-9));
+}
+
+Step auto_output_every(const ShearRun& run) {
+  const auto& segments = run.strain.segments();
+  double shortest_period = 0.0;
+  bool one_frequency = true;
+  for (const StrainSegment& s : segments) {
+    if (s.shape != StrainShape::cosine) continue;
+    if (shortest_period > 0.0 && s.period() != shortest_period) one_frequency = false;
+    shortest_period = shortest_period > 0.0 ? std::min(shortest_period, s.period()) : s.period();
+  }
+  if (shortest_period > 0.0) {
+    const double rows_per_cycle = one_frequency ? 1000.0 : 200.0;
+    const double steps_per_cycle = shortest_period / run.dt;
+    return std::max<Step>(1, static_cast<Step>(std::llround(steps_per_cycle / rows_per_cycle)));
+  }
+  const double steps = static_cast<double>(total_steps(run));
+  double every = steps / 2000.0;
+  for (const StrainSegment& s : segments) {
+    if (s.rate > 0.0) every = std::min(every, 1e-3 / (s.rate * run.dt));
+  }
+  return std::max<Step>(1, static_cast<Step>(std::llround(every)));
+}
+
+OutputRow protocol_row(const StrainProtocol& strain, Step n, double dt) {
+  OutputRow row;
+  row.step = n;
+  row.t = time_at(n, dt);
+  row.gamma = strain.strain(row.t);
+  row.gamma_dot = strain.strain_rate(row.t);
+  row.cycle = strain.cycle(row.t);
+  row.transient = strain.transient(row.t);
+  return row;
+}
+
+template <int D>
+StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
+                               std::vector<double>* warm_start) {
+  const Particles<D>& particles = simulation.particles;
+  // The step sets the time and the image shifts again before it uses them.
+  simulation.boundary.set_time(time_at(n, run.dt));
+  simulation.list.update_images(simulation.boundary);
+  StabilityCheck check;
+  check.checked = true;
+  // A list due for a rebuild may miss contacts: fewer contacts only lower L's eigenvalues, so
+  // the lower bound holds, the upper one not.
+  check.upper_bound_valid = !simulation.list.needs_rebuild();
+  {
+    ContactSet<D> contacts;
+    std::array<std::vector<double>, D> scratch;
+    MutableArrays<D> acceleration;
+    for (int d = 0; d < D; ++d) {
+      scratch[d].resize(particles.size());
+      acceleration[d] = scratch[d].data();
+    }
+    contacts.find_and_apply_at_rest(particles, simulation.list, simulation.integrator.law(),
+                                    acceleration);
+    scratch = {};
+    check.spectrum = contact_spectrum<D>(particles.size(), contacts, 300, 1e-6, warm_start);
+  }
+  const double mass = particles.mass;
+  check.eigenvalue_limit =
+      stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, run.velocity_corrections);
+  const double damping_dt_per_eigenvalue = run.eta * run.dt / mass;
+  check.damping_dt_lower = damping_dt_per_eigenvalue * check.spectrum.lower;
+  check.damping_dt_upper = damping_dt_per_eigenvalue * check.spectrum.upper;
+  check.damping_dt_limit = damping_dt_per_eigenvalue * check.eigenvalue_limit;
+  check.damping_dt_limit_one_correction =
+      damping_dt_per_eigenvalue * stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, 1);
+  check.largest_stable_dt =
+      largest_stable_dt(check.spectrum.lower, run.k, run.eta, mass, run.velocity_corrections);
+  return check;
+}
+
+namespace {
+
+const std::atomic<int> kNeverStop{0};
+
+}  // namespace
+
+template <int D>
+RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& duties,
+                   const std::atomic<int>* stop_flag, const Restore<D>& restore) {
+  const StrainProtocol& strain = run.strain;
+  LeesEdwards<D> boundary(
+      packing.box, [strain](double t) { return strain.strain(t); },
+      [strain](double t) { return strain.strain_rate(t); });
+  Simulation<D> simulation(std::move(packing.particles), std::move(boundary),
+                           contact::spring_dashpot(run.k, run.eta), run.dt, run.skin,
+                           run.velocity_corrections);
+  RunState state;
+  if (restore) restore(simulation, state);
+  RunStats stats;
+  stats.steps = total_steps(run);
+  stats.first_step = state.step;
+  RunContext<D> context{simulation,
+                        run,
+                        state,
+                        stats,
+                        stats.steps,
+                        state.step,
+                        state.wall_time_s,
+                        std::chrono::steady_clock::now()};
+  const std::atomic<int>& stop = stop_flag != nullptr ? *stop_flag : kNeverStop;
+  auto next_visit = [&](Step n) {
+    Step next = stats.steps;
+    for (const auto& duty : duties) next = std::min(next, duty->next_boundary(n));
+    return std::max(next, n);
+  };
+  ContactScratch contact_scratch;
+  Step n = state.step;
+  Step next = next_visit(n);
+  while (true) {
+    if (n == next || stop.load(std::memory_order_relaxed) != 0) {
+      for (const auto& duty : duties) duty->at_boundary(context, n);
+      if (n >= stats.steps) break;
+      if (context.stop_requested) {
+        stats.interrupted = true;
+        break;
+      }
+      next = next_visit(n + 1);
+    }
+    if (n % run.output_every != 0) {
+      simulation.step(n);
+    } else {
+      OutputRow row = protocol_row(strain, n, run.dt);
+      row.stress = simulation.step_observed(n);
+      row.network = analyse_contacts<D>(simulation.particles.size(),
+                                        simulation.integrator.contacts(), contact_scratch);
+      for (const auto& duty : duties) duty->on_row(context, row);
+    }
+    ++n;
+  }
+  stats.last_step = n;
+  for (const auto& duty : duties) duty->finish(context, n);
+  stats.wall_time_s = context.wall_time_s();
+  stats.neighbor_builds = simulation.list.builds();
+  return stats;
+}
+
+template RunStats run_shear<2>(Packing<2>, const ShearRun&, const RunDuties<2>&,
+                               const std::atomic<int>*, const Restore<2>&);
+template RunStats run_shear<3>(Packing<3>, const ShearRun&, const RunDuties<3>&,
+                               const std::atomic<int>*, const Restore<3>&);
+template StabilityCheck check_stability<2>(Simulation<2>&, const ShearRun&, Step,
+                                           std::vector<double>*);
+template StabilityCheck check_stability<3>(Simulation<3>&, const ShearRun&, Step,
+                                           std::vector<double>*);
+
+}  // namespace granrheo::protocol
