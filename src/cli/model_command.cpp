@@ -58,6 +58,12 @@ void check_parameter_name(const analysis::Model& model, const std::string& param
 void set_parameter(analysis::Model& model, const std::string& parameter, double value,
                    const std::string& where) {
   check_parameter_name(model, parameter, where);
+  // A model that drives a run needs a non-negative modulus and viscosity (a fit may still land
+  // on a negative one, which Model::set accepts; this is the user's input).
+  if ((parameter == "G" || parameter == "eta" || parameter == "eta_prime") && !(value >= 0.0)) {
+    throw io::ConfigError(
+        fmt::format("{}: expected a value >= 0 (a modulus or a viscosity), got {}", where, value));
+  }
   try {
     model.set(parameter, value);
   } catch (const std::invalid_argument& error) {

@@ -97,7 +97,7 @@ const CliBadInputCase kCases[] = {
     {"diameters_negative_in_file", "[system]\ndiameters = [0.5, -1.0]\n", "",
      "system.diameters[1]"},
     {"too_many_steps_set", "", "--set shear.cycles=1e15 --set shear.transient_cycles=0",
-     "shear.cycles: expected cycles * 2 pi / (omega dt) <= 2^53 steps"},
+     "shear.cycles: expected a protocol of at most 2^53 steps"},
     // Unknown keys and sections, with suggestions.
     {"unknown_key_in_file", "[shear]\ngama0 = 1.0\n", "", "did you mean 'shear.gamma0'?"},
     {"unknown_section_in_file", "[sytem]\nn = 400\n", "", "did you mean 'system'?"},

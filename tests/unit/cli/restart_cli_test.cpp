@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "../../support/files.hpp"
 
@@ -96,7 +97,7 @@ nlohmann::json physics_of(const fs::path& summary_path) {
     EXPECT_EQ(summary["stability"]["step"], summary["resumed_from_step"]);
   }
   for (const char* key : {"wall_time_total_s", "wall_time_s", "steps_per_s", "particle_steps_per_s",
-                          "threads", "resumed_from_step", "stability"}) {
+                          "threads", "resumed_from_step", "stability", "stability_worst"}) {
     summary.erase(key);
   }
   summary["config"]["output"].erase("dir");
@@ -105,6 +106,9 @@ nlohmann::json physics_of(const fs::path& summary_path) {
     EXPECT_TRUE(sample["stability"].contains("verdict"));
     sample.erase("wall_time_s");
     sample.erase("stability");
+    // The worst check of this session: a resumed run does not see the checks before it.
+    sample.erase("stability_worst");
+    sample.erase("stability_checks");
     sample["preparation"].erase("wall_time_s");
   }
   return summary;
@@ -127,49 +131,74 @@ Result interrupt(const std::string& arguments, const fs::path& checkpoint, int s
   return finish(pid, err);
 }
 
-TEST(RestartCli, SignalsStopWithACheckpointAndResumeIsByteIdentical) {
-  const fs::path root = scratch("signals");
-  const fs::path err = root / "err";
-  ASSERT_EQ(granrheo(kRun + " --out " + (root / "reference").string(), err).exit_code, 0);
-  const fs::path dir = root / "run";
-  const fs::path checkpoint = dir / "checkpoint.bin";
-
-  const Result sigint = interrupt(kRun + " --out " + dir.string(), checkpoint, SIGINT, err);
-  EXPECT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
-  EXPECT_NE(sigint.stderr_text.find("stopped by SIGINT"), std::string::npos);
-  EXPECT_NE(sigint.stderr_text.find("granrheo run --resume " + dir.string()), std::string::npos);
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
-
-  const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
-  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
-  expect_same_outputs(root / "reference", dir);
+// The step a stopped run reports ("stopped by ... at step N of ..."), -1 if none.
+long long stopped_at(const std::string& stderr_text) {
+  const std::size_t at = stderr_text.find(" at step ");
+  if (at == std::string::npos) return -1;
+  return std::stoll(stderr_text.substr(at + 9));
 }
 
-TEST(RestartCli, StoppedTwiceBySignalsThenCompletedIsByteIdentical) {
+// A run far longer than any test waits (1e3 cycles, 3e6 steps): a signal sent after its first
+// checkpoint always finds it running, whatever the machine's speed.
+const std::string kEndless = kRun + " --set shear.cycles=1000";
+
+// A signal stops the run at a step boundary with a checkpoint; the resumed run continues it bit
+// for bit. The reference is the same run stopped by the step budget at the same step (the
+// step budget stops exactly where it is told), and both are then continued to a common budget.
+void check_signal(int signal, int exit_code, const std::string& name) {
+  const fs::path root = scratch(name);
+  const fs::path err = root / "err";
+  const fs::path dir = root / "run";
+  const Result stopped =
+      interrupt(kEndless + " --out " + dir.string(), dir / "checkpoint.bin", signal, err);
+  ASSERT_EQ(stopped.exit_code, exit_code) << stopped.stderr_text;
+  EXPECT_NE(stopped.stderr_text.find("stopped by " + name), std::string::npos);
+  EXPECT_NE(stopped.stderr_text.find("granrheo run --resume " + dir.string()), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  const long long step = stopped_at(stopped.stderr_text);
+  ASSERT_GE(step, 20) << stopped.stderr_text;
+
+  const fs::path reference = root / "reference";
+  const std::string budget = " --stop-at-step " + std::to_string(step);
+  const Result cut = granrheo(kEndless + budget + " --out " + reference.string(), err);
+  ASSERT_EQ(cut.exit_code, 3) << cut.stderr_text;
+  EXPECT_EQ(read_file(reference / "timeseries.csv"), read_file(dir / "timeseries.csv"));
+
+  const std::string further = " --stop-at-step " + std::to_string(step + 137);
+  for (const fs::path& run : {dir, reference}) {
+    const Result resumed =
+        granrheo("run --quiet --threads 2 --resume " + run.string() + further, err);
+    ASSERT_EQ(resumed.exit_code, 3) << resumed.stderr_text;
+  }
+  EXPECT_EQ(read_file(reference / "timeseries.csv"), read_file(dir / "timeseries.csv"));
+}
+
+TEST(RestartCli, SigintStopsWithACheckpointAndResumeIsByteIdentical) {
+  check_signal(SIGINT, 130, "SIGINT");
+}
+
+TEST(RestartCli, SigtermStopsWithACheckpointAndResumeIsByteIdentical) {
+  check_signal(SIGTERM, 143, "SIGTERM");
+}
+
+// Stopped twice by the step budget (once on one thread, once on two), then completed: every
+// output equals the uninterrupted run's.
+TEST(RestartCli, StoppedTwiceThenCompletedIsByteIdentical) {
   const fs::path root = scratch("twice");
   const fs::path err = root / "err";
   ASSERT_EQ(granrheo(kRun + " --out " + (root / "reference").string(), err).exit_code, 0);
   const fs::path dir = root / "run";
-  const fs::path checkpoint = dir / "checkpoint.bin";
-  int interruptions = 0;
-  const Result sigint = interrupt(kRun + " --out " + dir.string(), checkpoint, SIGINT, err);
-  ASSERT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
-  ++interruptions;
-  const std::string before = read_file(checkpoint);
-  // The resumed run (on two threads) is stopped by SIGTERM after its next checkpoint.
-  const pid_t pid = spawn("run --quiet --threads 2 --resume " + dir.string(), err);
-  for (int i = 0; i < 1200 && read_file(checkpoint) == before; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  kill(pid, SIGTERM);
-  const Result sigterm = finish(pid, err);
-  ASSERT_EQ(sigterm.exit_code, 143) << sigterm.stderr_text;
-  EXPECT_NE(sigterm.stderr_text.find("stopped by SIGTERM"), std::string::npos);
-  ++interruptions;
+  const Result first = granrheo(kRun + " --stop-at-step 37 --out " + dir.string(), err);
+  ASSERT_EQ(first.exit_code, 3) << first.stderr_text;
+  EXPECT_EQ(stopped_at(first.stderr_text), 37) << first.stderr_text;
+  const Result second =
+      granrheo("run --quiet --threads 2 --stop-at-step 600 --resume " + dir.string(), err);
+  ASSERT_EQ(second.exit_code, 3) << second.stderr_text;
+  EXPECT_EQ(stopped_at(second.stderr_text), 600) << second.stderr_text;
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
   const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
   expect_same_outputs(root / "reference", dir);
-  EXPECT_EQ(interruptions, 2);
 }
 
 TEST(RestartCli, EnsembleResumesEverySample) {
@@ -179,9 +208,8 @@ TEST(RestartCli, EnsembleResumesEverySample) {
   ensemble.replace(ensemble.find("--threads 1"), 11, "--threads 2");
   ASSERT_EQ(granrheo(ensemble + " --out " + (root / "reference").string(), err).exit_code, 0);
   const fs::path dir = root / "run";
-  const Result sigint = interrupt(ensemble + " --out " + dir.string(),
-                                  dir / "sample-1" / "checkpoint.bin", SIGINT, err);
-  ASSERT_EQ(sigint.exit_code, 130) << sigint.stderr_text;
+  const Result stopped = granrheo(ensemble + " --stop-at-step 333 --out " + dir.string(), err);
+  ASSERT_EQ(stopped.exit_code, 3) << stopped.stderr_text;
   const Result resumed = granrheo("run --quiet --threads 1 --resume " + dir.string(), err);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
   expect_same_outputs(root / "reference", dir);
@@ -189,6 +217,35 @@ TEST(RestartCli, EnsembleResumesEverySample) {
     EXPECT_EQ(read_file(root / "reference" / sample / "timeseries.csv"),
               read_file(dir / sample / "timeseries.csv"))
         << sample;
+  }
+}
+
+// The other protocols resume bit for bit too (the engine-level test covers every step; this is
+// the command line's files and analysis).
+TEST(RestartCli, EveryProtocolResumesByteIdentically) {
+  const std::vector<std::string> protocols = {
+      "--set shear.protocol=steady --set shear.rate=0.01 --set shear.strain=0.4 "
+      "--set shear.transient_strain=0.1",
+      "--set shear.protocol=relaxation --set shear.gamma0=0.02 --set shear.ramp_time=10 "
+      "--set shear.duration=100",
+      "--set shear.protocol=amplitude-sweep --set shear.gamma0_min=0.01 --set "
+      "shear.gamma0_max=0.1 --set shear.points=2 --set shear.omega=0.2 --set shear.cycles=2 "
+      "--set shear.transient_cycles=1"};
+  for (std::size_t p = 0; p < protocols.size(); ++p) {
+    const fs::path root = scratch("protocol" + std::to_string(p));
+    const fs::path err = root / "err";
+    const std::string run = kRun + " " + protocols[p];
+    ASSERT_EQ(granrheo(run + " --out " + (root / "reference").string(), err).exit_code, 0)
+        << read_file(err);
+    const fs::path dir = root / "run";
+    ASSERT_EQ(granrheo(run + " --stop-at-step 77 --out " + dir.string(), err).exit_code, 3);
+    const Result resumed = granrheo("run --quiet --resume " + dir.string(), err);
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+    expect_same_outputs(root / "reference", dir);
+    if (fs::exists(root / "reference" / "relaxation.csv")) {
+      EXPECT_EQ(read_file(root / "reference" / "relaxation.csv"),
+                read_file(dir / "relaxation.csv"));
+    }
   }
 }
 
@@ -282,9 +339,10 @@ TEST(RestartCli, WriteFailureStopsWithAValidCheckpointAndNoTornRow) {
 TEST(RestartCli, RunNeedingMoreSpaceThanFreeIsRefused) {
   const fs::path root = scratch("space");
   const fs::path err = root / "err";
-  // A trajectory frame every step for 1e6 cycles: far more than any disk.
+  // A trajectory frame every step for 2e4 cycles (1.6e7 steps, ~2 TB of frames): more than the
+  // disk holds, while its rows (a few GB) fit in memory.
   const Result result = granrheo(kRun +
-                                     " --set shear.cycles=1e6 --set output.trajectory_every=1 "
+                                     " --set shear.cycles=2e4 --set output.trajectory_every=1 "
                                      "--out " +
                                      (root / "run").string(),
                                  err);

@@ -242,7 +242,7 @@ const BadCase kBadCases[] = {
     {"force_tolerance_0", "[preparation]\nforce_tolerance = 0", "preparation.force_tolerance",
      "> 0"},
     {"max_iterations_0", "[preparation]\nmax_iterations = 0", "preparation.max_iterations", ">= 1"},
-    {"protocol_unknown", "[shear]\nprotocol = \"steady\"", "shear.protocol", "oscillatory"},
+    {"protocol_unknown", "[shear]\nprotocol = \"stedy\"", "shear.protocol", "amplitude-sweep"},
     {"gamma0_negative", "[shear]\ngamma0 = -1", "shear.gamma0", ">= 0"},
     {"omega_0", "[shear]\nomega = 0", "shear.omega", "> 0"},
     {"omega_negative", "[shear]\nomega = -0.01", "shear.omega", "> 0"},
