@@ -23,7 +23,7 @@
 //   BM_<System>ContactForcesObserved  the pair loop of an output step (with observables).
 //   BM_<System>NeighborBuild        VerletList::build alone (wrap, cell sort, list fill);
 //                                   counters particles_per_s, list_entries_per_grain.
-//   BM_<System>BareLoopAtRest       issue 5's limit: one spring-dashpot evaluation over a frozen
+//   BM_<System>BareLoopAtRest       the limit loop: one spring-dashpot evaluation over a frozen
 //                                   half list (i, j and the image shift stored per pair, the
 //                                   contact test as a branch) plus a leapfrog kick and drift; no
 //                                   SLLOD, stress, rebuilds or velocity correction; on the

@@ -73,7 +73,8 @@ json_array() { jq -s -c . ; }
 
 write_lammps_input() {  # $1 = file, $2 = dimension
   cat >"$1" <<EOF
-# Written by bench/compare-lammps.sh: the paper's system under the issue's reference protocol.
+# Written by bench/compare-lammps.sh: the paper's system under the reference protocol
+# (docs/performance.md: gamma0 = 1, omega = 1e-2, one core).
 units           lj
 dimension       $2
 atom_style      sphere

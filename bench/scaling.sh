@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Whole-run throughput and memory against system size, thread scaling and ensemble throughput.
 #
-#   bench/scaling.sh                                   # the full table (several minutes)
+#   bench/scaling.sh                                   # the full table
 #   SIZES="1000 4000 16000" DIMENSIONS=3 bench/scaling.sh
 #
 # 1. bench_scaling (bench/bench_scaling.cpp), one process per row so that the peak RSS is that
@@ -9,8 +9,8 @@
 #    two threads for N >= THREADED_FROM. Every row shears the same window, WINDOW_STEPS steps
 #    from t = 0, so that every N does the same work per grain (the rebuild rate depends on how
 #    far into the cycle a run gets); small N shear it several times (--repeats, the timings
-#    summed) until about PARTICLE_STEPS_<D>D particle-steps are done (about 5 s a row on the
-#    2-core VM; N = 1e6 takes one window, about a minute). N above MAX_CELL grains are tiled
+#    summed) until about PARTICLE_STEPS_<D>D particle-steps are done (N = 1e6 takes one
+#    window; run times: docs/performance.md). N above MAX_CELL grains are tiled
 #    copies of a FIRE-relaxed packing (bench/tiled_packing.hpp).
 # 2. The ensemble check: `granrheo run` of ENSEMBLE_N grains in 3D for ENSEMBLE_STEPS steps with
 #    ensemble.samples = 1 on one thread, then samples = 2 on two threads (one sample per

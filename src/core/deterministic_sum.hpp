@@ -17,7 +17,7 @@ inline constexpr std::size_t kSumBlock = 2048;
 
 // body(block, begin, end) for the fixed blocks of kSumBlock grains, shared among the threads,
 // or as a plain loop on one thread (or inside another parallel region), where an OpenMP region
-// would cost microseconds per call for nothing. For loops that fill several block sums in one
+// would add its fixed cost per call for nothing. For loops that fill several block sums in one
 // pass (protocol/fire.hpp), added up in block order as below.
 template <class Body>
 void for_each_sum_block(std::size_t n, Body&& body) {

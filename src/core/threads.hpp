@@ -1,7 +1,7 @@
 // Whether a parallel region opened here would get more than one thread: false on one thread
 // and inside a region that already uses the levels allowed (an ensemble's sample), where a
-// region would run as a team of one. Loops then run without a region, which costs
-// microseconds per call even for a team of one.
+// region would run as a team of one. Loops then run without a region, which has a fixed cost
+// per call even for a team of one (docs/performance.md).
 #pragma once
 
 #include <omp.h>

@@ -20,10 +20,9 @@
 //
 // find_task works a task in three loops: the separations and the contact test of every
 // entry, each written to the next free contact slot without a branch; the square roots and
-// divisions of the task's contacts in one vectorised loop over contiguous slots (a scalar
-// square root and division cost about 3.4 ns together on the development machine, eight in a
-// vector 0.43 ns each: measured, docs/performance.md); the forces, row by row. The arithmetic is
-// that of one loop per entry, so the bits are the same.
+// divisions of the task's contacts in one vectorised loop over contiguous slots (vectorised,
+// a square root and division cost a fraction of the scalar pair: docs/performance.md); the
+// forces, row by row. The arithmetic is that of one loop per entry, so the bits are the same.
 //
 // Threads run the tasks of one phase of the list at a time (VerletList::phases), so no two
 // threads add to the same grain and every grain receives its terms in one fixed order: the
@@ -374,8 +373,8 @@ class ContactSet {
 
   // Zeroes `values`, then runs body(task) for every task of `list`, phase after phase. With
   // several threads the zeroing and the tasks of each phase are shared statically; with one, a
-  // plain loop runs the same tasks in the same order (an OpenMP region and its barriers cost
-  // microseconds even for a team of one).
+  // plain loop runs the same tasks in the same order (an OpenMP region and its barriers have a
+  // fixed cost even for a team of one: docs/performance.md).
   template <class TaskBody>
   static void for_each_task(const VerletList<D>& list, std::size_t n, MutableArrays<D> values,
                             TaskBody&& body) {

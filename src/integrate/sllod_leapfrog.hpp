@@ -74,7 +74,7 @@ class SllodLeapfrog {
                               observables};
     // The whole step is one parallel region: its loops are orphaned worksharing loops (below),
     // so a step pays for one region and a barrier per loop or phase, not a region per loop
-    // (4-5 us each on the development machine). One thread runs the same loops without a
+    // (their costs: docs/performance.md). One thread runs the same loops without a
     // region; inside another region (an ensemble's sample) a team of one keeps the loops from
     // binding to the outer team.
     if (threads_available()) {
