@@ -62,19 +62,42 @@ TEST(StepMap, MapHasTheEigenvaluesDerivedByHand) {
   EXPECT_NEAR(step_map_spectral_radius(1e-12, 0.5, 0), 1.0, 1e-9);
 }
 
+// The limits docs/physics.md prints ("The stability check before the first step"), for
+// k = eta = m = 1: the doc rounds the computed values down to three decimals, so each is checked
+// as floor(1000 x) / 1000. The closest to a rounding boundary, 1.435978 (two corrections), lies
+// 2e-5 below 1.436, far beyond the bisection's precision (60 halvings of a 1% grid step).
+// floor(1000 x) / 1000 is the double nearest the printed decimal, as the literal is: compared
+// exactly.
+double rounded_down(double x) { return std::floor(1000.0 * x) / 1000.0; }
+
+// Dashpot alone: c dt = 1 and 2 are derived above; two corrections 1.477, three 2 (the doc's
+// "dashpot alone" column).
+TEST(StepMap, DashpotAloneLimitsOfMoreCorrections) {
+  const double dt = 0.2, eta = 1.0, mass = 1.0;
+  EXPECT_EQ(rounded_down(stable_eigenvalue_limit(dt, 0.0, eta, mass, 2) * eta * dt / mass), 1.477);
+  // As the derived limits above: to the bisection's and the eigensolver's precision.
+  EXPECT_NEAR(stable_eigenvalue_limit(dt, 0.0, eta, mass, 3) * eta * dt / mass, 2.0, 1e-6);
+}
+
 // The paper's parameters (k = eta = m = 1, dt = 0.2): for a mode of eigenvalue lambda,
 // (omega dt)^2 = 0.04 lambda and c dt = 0.2 lambda; the spring lowers the dashpot's limits
-// (c dt 1 and 2) a little.
-TEST(StepMap, PaperParametersLieBelowTheDashpotLimits) {
-  const double predictor = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 0) * 0.2;
-  const double corrected = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 1) * 0.2;
-  EXPECT_GT(predictor, 0.8);
-  EXPECT_LT(predictor, 1.0);
-  EXPECT_GT(corrected, 1.6);
-  EXPECT_LT(corrected, 2.0);
-  // largest_stable_dt inverts the limit.
-  const double lambda = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, 1);
-  EXPECT_NEAR(largest_stable_dt(lambda, 1.0, 1.0, 1.0, 1), 0.2, 1e-6);
+// a little. The doc's "dt = 0.2, with the spring" column: c dt and lambda for the predictor
+// alone, one (the default), two and three corrections.
+TEST(StepMap, PaperParametersLimitsAsDocumented) {
+  struct Limit {
+    int corrections;
+    double damping_dt;  // c dt, rounded down
+    double lambda;      // the eigenvalue limit, rounded down
+  };
+  for (const Limit& limit : {Limit{0, 0.952, 4.761}, Limit{1, 1.825, 9.128}, Limit{2, 1.435, 7.179},
+                             Limit{3, 1.910, 9.554}}) {
+    const double lambda = stable_eigenvalue_limit(0.2, 1.0, 1.0, 1.0, limit.corrections);
+    EXPECT_EQ(rounded_down(lambda * 0.2), limit.damping_dt) << limit.corrections;
+    EXPECT_EQ(rounded_down(lambda), limit.lambda) << limit.corrections;
+    // largest_stable_dt inverts the limit (to the bisection's precision).
+    EXPECT_NEAR(largest_stable_dt(lambda, 1.0, 1.0, 1.0, limit.corrections), 0.2, 1e-6)
+        << limit.corrections;
+  }
 }
 
 // The contacts of `grains` in a periodic box at rest, found by the engine's first evaluation
