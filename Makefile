@@ -1,7 +1,8 @@
 # granrheo quick start (Debian 12):
 #   make run    install build dependencies if missing, build Release, run the default job
 #   make test   same set-up, then the whole ctest suite
-# Other targets: build, asan-test (unit tests under ASan+UBSan), format-check, bench, clean.
+# Other targets: build, asan-test (unit and physics tests under ASan+UBSan), format-check, bench,
+# clean.
 
 APT_PACKAGES := build-essential cmake g++ libomp-dev libtomlplusplus-dev libcli11-dev \
                 nlohmann-json3-dev libfmt-dev libeigen3-dev libgtest-dev libgmock-dev \
