@@ -28,7 +28,7 @@ struct SampleSummary {
   double wall_time_s = 0.0;
   std::int64_t neighbor_builds = 0;
   std::pair<double, double> last_cycle_range;  // S min, max (io::last_cycle_range)
-  StabilityCheck stability;                    // before this session's first step
+  StabilityCheck stability;                    // before this invocation's first step
   Step stability_step = 0;
   StabilityCheck stability_worst;  // the check closest to its limit, rechecks included
   Step stability_worst_step = 0;

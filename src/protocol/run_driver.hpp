@@ -40,7 +40,7 @@ struct RunContext {
   RunState& state;
   RunStats& stats;
   Step steps = 0;       // total_steps(run)
-  Step first_step = 0;  // where this session started
+  Step first_step = 0;  // where this invocation started
   double earlier_wall_time_s = 0.0;
   std::chrono::steady_clock::time_point start;
   bool stop_requested = false;

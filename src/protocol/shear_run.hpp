@@ -79,7 +79,7 @@ struct Frame {
 
 struct Progress {
   Step step = 0;
-  Step first_step = 0;  // where this session started (a resumed run starts past 0)
+  Step first_step = 0;  // where this invocation started (a resumed run starts past 0)
   Step total_steps = 0;
   double t = 0.0;
   double elapsed_s = 0.0;
@@ -89,17 +89,17 @@ struct Progress {
 // checkpoint needs to continue the run bit for bit.
 struct RunState {
   Step step = 0;             // the next step to take; the rows and frames of earlier steps are out
-  double wall_time_s = 0.0;  // time stepping so far, over all sessions
+  double wall_time_s = 0.0;  // time stepping so far, over all invocations
 };
 
 struct RunStats {
   Step steps = 0;            // of the whole run
-  Step first_step = 0;       // the step this session started from (0, or a checkpoint's)
+  Step first_step = 0;       // the step this invocation started from (0, or a checkpoint's)
   Step last_step = 0;        // the step reached: `steps`, or where the run was stopped
   bool interrupted = false;  // stopped (signal or step budget) before the end
-  double wall_time_s = 0.0;  // time stepping only, preparation excluded, all sessions
+  double wall_time_s = 0.0;  // time stepping only, preparation excluded, all invocations
   std::int64_t neighbor_builds = 0;
-  // The integrator's linear stability on the contacts where this session started, and the
+  // The integrator's linear stability on the contacts where this invocation started, and the
   // check closest to (or furthest beyond) the limit among it and the rechecks during the run.
   StabilityCheck stability;
   StabilityCheck stability_worst;

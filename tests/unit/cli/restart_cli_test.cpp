@@ -80,12 +80,12 @@ const std::string kRun =
     "--set shear.transient_cycles=0 --set shear.omega=0.01 --set output.every=5 "
     "--set output.checkpoint_every=20";
 
-// summary.json without what depends on the machine and the sessions: timings, threads, and the
-// stability check, made where the session started (checked to be there).
+// summary.json without what depends on the machine and the invocations: timings, threads, and the
+// stability check, made where the invocation started (checked to be there).
 nlohmann::json physics_of(const fs::path& summary_path) {
   nlohmann::json summary = nlohmann::json::parse(read_file(summary_path));
   // The top-level check is one sample's (the one closest to its limit), made where that sample's
-  // session started; with one sample, where the run resumed.
+  // invocation started; with one sample, where the run resumed.
   nlohmann::json top = summary["stability"];
   top.erase("seed");
   bool found = false;
@@ -106,7 +106,7 @@ nlohmann::json physics_of(const fs::path& summary_path) {
     EXPECT_TRUE(sample["stability"].contains("verdict"));
     sample.erase("wall_time_s");
     sample.erase("stability");
-    // The worst check of this session: a resumed run does not see the checks before it.
+    // The worst check of this invocation: a resumed run does not see the checks before it.
     sample.erase("stability_worst");
     sample.erase("stability_checks");
     sample["preparation"].erase("wall_time_s");
