@@ -75,6 +75,7 @@
 #include <string>
 #include <vector>
 
+#include "core/strain_protocol.hpp"
 #include "protocol/preparation.hpp"
 #include "protocol/simulation.hpp"
 #include "support.hpp"
@@ -90,36 +91,35 @@ constexpr std::int64_t kGrains = 256;
 
 constexpr double kEta = 1.0;
 
+// The protocols of `granrheo run` (core/strain_protocol.hpp), each over `duration`.
 struct StrainHistory {
   std::string name;
-  std::function<double(double)> strain;
-  std::function<double(double)> rate;
+  StrainProtocol protocol;
   double duration;
 };
 
 // gamma0 (1 - cos omega t) (paper eq. 6), gamma0 = 0.1, omega = 0.05: one cycle, rounded to a
 // multiple of the largest dt.
 StrainHistory oscillatory() {
-  const double amplitude = 0.1, omega = 0.05;
-  const double period = 2.0 * M_PI / omega;
-  return {"oscillatory", [=](double t) { return amplitude * (1.0 - std::cos(omega * t)); },
-          [=](double t) { return amplitude * omega * std::sin(omega * t); },
-          0.2 * std::round(period / 0.2)};
+  const StrainProtocol protocol = StrainProtocol::oscillatory(0.1, 0.05, 1.0);
+  return {"oscillatory", protocol, 0.2 * std::round(protocol.period() / 0.2)};
 }
 
 // gamma_dot t, gamma_dot = 1e-3, to strain 0.2.
-StrainHistory steady() {
-  const double rate = 1e-3;
-  return {"steady", [=](double t) { return rate * t; }, [=](double) { return rate; }, 200.0};
-}
+StrainHistory steady() { return {"steady", StrainProtocol::steady(1e-3, 0.2, 0.0), 200.0}; }
 
 // Linear ramp to 0.05 over t = 20, then held for t = 200. The ramp ends at a step time for every
-// dt used; there gamma_dot is the mean of its one-sided values (header).
+// dt used; there the protocol's gamma_dot is the mean of its one-sided values (header).
 StrainHistory step_strain() {
-  const double strain = 0.05, ramp = 20.0;
-  const double rate = strain / ramp;
-  return {"step", [=](double t) { return t < ramp ? rate * t : strain; },
-          [=](double t) { return t < ramp ? rate : (t == ramp ? 0.5 * rate : 0.0); }, ramp + 200.0};
+  return {"step", StrainProtocol::relaxation(0.05, 20.0, 200.0), 220.0};
+}
+
+// An amplitude sweep of two points of one cycle each at omega = 0.1 (gamma0 0.05, then 0.1):
+// the points join at rest, with no kink; rounded to a multiple of the largest dt.
+StrainHistory sweep() {
+  const StrainProtocol protocol =
+      StrainProtocol::sweep("amplitude-sweep", {0.05, 0.1}, {0.1, 0.1}, 1.0, 0.0);
+  return {"sweep", protocol, 0.2 * std::round(protocol.duration() / 0.2)};
 }
 
 struct Balance {
@@ -166,7 +166,10 @@ double dissipation_rate(const protocol::Simulation<D>& simulation) {
 template <int D>
 Balance run_balance(const StrainHistory& history, double dt) {
   const protocol::Packing<D>& prepared = packing<D>();
-  LeesEdwards<D> boundary(prepared.box, history.strain, history.rate);
+  const StrainProtocol strain = history.protocol;
+  LeesEdwards<D> boundary(
+      prepared.box, [strain](double t) { return strain.strain(t); },
+      [strain](double t) { return strain.strain_rate(t); });
   protocol::Simulation<D> simulation(prepared.particles, std::move(boundary),
                                      contact::spring_dashpot(1.0, kEta), dt, 0.3);
   const double volume = simulation.boundary.box().volume();
@@ -224,9 +227,11 @@ void expect_second_order_balance(const StrainHistory& history) {
 TEST(EnergyBalance, Oscillatory3D) { expect_second_order_balance<3>(oscillatory()); }
 TEST(EnergyBalance, Steady3D) { expect_second_order_balance<3>(steady()); }
 TEST(EnergyBalance, StepStrain3D) { expect_second_order_balance<3>(step_strain()); }
+TEST(EnergyBalance, Sweep3D) { expect_second_order_balance<3>(sweep()); }
 TEST(EnergyBalance, Oscillatory2D) { expect_second_order_balance<2>(oscillatory()); }
 TEST(EnergyBalance, Steady2D) { expect_second_order_balance<2>(steady()); }
 TEST(EnergyBalance, StepStrain2D) { expect_second_order_balance<2>(step_strain()); }
+TEST(EnergyBalance, Sweep2D) { expect_second_order_balance<2>(sweep()); }
 
 }  // namespace
 }  // namespace granrheo
