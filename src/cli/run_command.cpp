@@ -438,6 +438,9 @@ int run_dimension(const io::Config& config, const RunOptions& options,
 }  // namespace
 
 int run_command(const RunOptions& options) {
+  // Before anything is written: a signal that arrives once config.toml exists finds the
+  // handlers in place (and stops the preparation or the run with a resumable state).
+  install_stop_handlers();
   io::Config config;
   std::unique_ptr<io::RunDirectory> directory;
   try {
@@ -468,7 +471,6 @@ int run_command(const RunOptions& options) {
     fmt::print(stderr, "granrheo: error: output.dir: {}\n", error.what());
     return 2;
   }
-  install_stop_handlers();
   try {
     return config.system.dimension == 2 ? run_dimension<2>(config, options, *directory)
                                         : run_dimension<3>(config, options, *directory);

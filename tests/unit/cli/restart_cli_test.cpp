@@ -181,6 +181,30 @@ TEST(RestartCli, SigtermStopsWithACheckpointAndResumeIsByteIdentical) {
   check_signal(SIGTERM, 143, "SIGTERM");
 }
 
+// SIGINT during the FIRE preparation stops it promptly (FIRE looks at the flag every few
+// iterations), with a clear message and nothing sheared: a resume prepares the packing again.
+// The preparation cannot end first: a force tolerance no packing reaches and 2e6 iterations of
+// 4000 grains take minutes.
+TEST(RestartCli, SigintDuringPreparationStopsPromptly) {
+  const fs::path root = scratch("fire");
+  const fs::path err = root / "err";
+  const fs::path dir = root / "run";
+  const pid_t pid = spawn(
+      "run --quiet --threads 1 --set system.n=4000 --set preparation.force_tolerance=1e-300 "
+      "--out " +
+          dir.string(),
+      err);
+  ASSERT_TRUE(wait_for(dir / "config.toml"));
+  kill(pid, SIGINT);
+  const Result stopped = finish(pid, err);
+  EXPECT_EQ(stopped.exit_code, 130) << stopped.stderr_text;
+  EXPECT_NE(stopped.stderr_text.find("while preparing the packing"), std::string::npos)
+      << stopped.stderr_text;
+  EXPECT_NE(stopped.stderr_text.find("granrheo run --resume " + dir.string()), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+}
+
 // Stopped twice by the step budget (once on one thread, once on two), then completed: every
 // output equals the uninterrupted run's.
 TEST(RestartCli, StoppedTwiceThenCompletedIsByteIdentical) {
