@@ -71,24 +71,39 @@ int main(int argc, char** argv) {
 
   granrheo::cli::FitOptions fit;
   CLI::App* fit_app = app.add_subcommand(
-      "fit", "Fit a constitutive model jointly to run directories (transient rows left out)");
+      "fit",
+      "Fit a constitutive model jointly to run directories (transient rows left out), or the "
+      "Herschel-Bulkley law to the flow curve of steady runs");
   fit_app->add_option("RUN_DIR", fit.run_dirs, "Run directories")->required();
-  fit_app->add_option("--model", fit.model, "kelvin-voigt, bingham or otsuki-hayakawa")->required();
+  fit_app
+      ->add_option("--model", fit.model,
+                   "kelvin-voigt, bingham, otsuki-hayakawa, or herschel-bulkley (S = S_c + A "
+                   "rate^n over steady runs, one point per run from summary.json)")
+      ->required();
   fit_app->add_option("--out", fit.output, "JSON file (default RUN_DIR/fit-<model>.json)");
-  fit_app->add_option("--exponent", fit.exponent,
-                      "otsuki-hayakawa rate exponent, held fixed (default 0.4)");
+  // Bound to a plain double: whether it was given (count()) decides what an absent one means,
+  // which differs between the models.
+  double exponent = granrheo::cli::kOtsukiHayakawaExponent;
+  CLI::Option* exponent_option = fit_app->add_option(
+      "--exponent", exponent,
+      "Rate exponent held fixed: otsuki-hayakawa's p (default 0.4), herschel-bulkley's n "
+      "(default: fitted; the paper's law is 0.4)");
   fit_app->add_flag("--offset", fit.offset,
                     "Also fit a constant stress S0 (a packing's residual shear stress)");
   fit_app->add_flag("--quiet", fit.quiet, "No table on stdout, no messages on stderr");
 
   granrheo::cli::PlotOptions plot;
-  CLI::App* plot_app =
-      app.add_subcommand("plot", "Lissajous figure (S against gamma) of run directories");
+  CLI::App* plot_app = app.add_subcommand(
+      "plot",
+      "Figure of run directories of one protocol: Lissajous curve (oscillatory), flow curve "
+      "(steady), G' and G'' (sweeps) or G(t) (relaxation)");
   plot_app->add_option("RUN_DIR", plot.run_dirs, "Run directories")->required();
   plot_app->add_option("--out", plot.output,
-                       "PNG file; the PDF goes next to it (default RUN_DIR/lissajous.png)");
+                       "PNG file; the PDF and the legend's text (.legend.txt) go next to it "
+                       "(default RUN_DIR/lissajous.png, flow_curve.png, moduli.png or "
+                       "relaxation.png)");
   plot_app->add_option("--title", plot.title, "Figure title");
-  plot_app->add_flag("--all", plot.all, "Keep the transient rows");
+  plot_app->add_flag("--all", plot.all, "Keep the transient rows (oscillatory runs)");
 
   granrheo::cli::ExportOptions export_lammps;
   CLI::App* export_app = app.add_subcommand(
@@ -120,7 +135,10 @@ int main(int argc, char** argv) {
   try {
     if (run_app->parsed()) return granrheo::cli::run_command(run);
     if (model_app->parsed()) return granrheo::cli::model_command(model);
-    if (fit_app->parsed()) return granrheo::cli::fit_command(fit);
+    if (fit_app->parsed()) {
+      if (exponent_option->count() > 0) fit.exponent = exponent;
+      return granrheo::cli::fit_command(fit);
+    }
     if (plot_app->parsed()) return granrheo::cli::plot_command(plot);
     if (export_app->parsed()) return granrheo::cli::export_lammps_command(export_lammps);
   } catch (const granrheo::io::ConfigError& error) {

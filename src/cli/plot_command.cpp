@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "io/timeseries_reader.hpp"
 
@@ -20,7 +22,18 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kPython = "/usr/bin/python3";
-constexpr const char* kScript = "plot_lissajous.py";
+constexpr const char* kScript = "plot_runs.py";
+
+}  // namespace
+
+std::string default_figure(const std::string& protocol) {
+  if (protocol == "steady") return "flow_curve";
+  if (protocol == "relaxation") return "relaxation";
+  if (protocol == "amplitude-sweep" || protocol == "frequency-sweep") return "moduli";
+  return "lissajous";
+}
+
+namespace {
 
 std::vector<fs::path> script_candidates() {
   std::vector<fs::path> candidates;
@@ -69,9 +82,20 @@ int plot_command(const PlotOptions& options) {
   try {
     // The C++ reader checks the runs first, so that bad input gets the same one-line errors (with
     // file and line) as `granrheo fit`, rather than a Python traceback.
-    for (const std::string& dir : options.run_dirs) io::read_run(dir);
+    std::string protocol;
+    for (const std::string& dir : options.run_dirs) {
+      const std::string own = io::read_run(dir).config.config.shear.protocol;
+      if (protocol.empty()) protocol = own;
+      // One figure is one kind of plot: a Lissajous curve and a flow curve share no axes.
+      if (own != protocol) {
+        throw io::ConfigError(
+            fmt::format("{}: shear.protocol is '{}' but {} is '{}'; a figure draws one protocol",
+                        dir, own, options.run_dirs.front(), protocol));
+      }
+    }
     png = options.output ? fs::path(*options.output)
-                         : fs::path(options.run_dirs.front()) / "lissajous.png";
+                         : fs::path(options.run_dirs.front()) /
+                               fmt::format("{}.png", default_figure(protocol));
     if (png.extension() != ".png") {
       throw io::ConfigError(fmt::format(
           "--out: expected a file name ending in .png (the PDF goes next to it), got '{}'",

@@ -380,6 +380,8 @@ int run_dimension(const io::Config& config, const RunOptions& options,
     sample.stability_worst = result.stats.stability_worst;
     sample.stability_worst_step = result.stats.stability_worst_step;
     sample.stability_checks = result.stats.stability_checks;
+    sample.stability_time_s = result.stats.stability_time_s;
+    sample.stability_time_s = result.stats.stability_time_s;
     summary.samples.push_back(sample);
     summary.wall_time_s = std::max(summary.wall_time_s, result.stats.wall_time_s);
     if (result.error.empty()) {

@@ -80,7 +80,8 @@ nlohmann::json RunSummary::to_json() const {
           {low_key, number(s.last_cycle_range.first)},
           {"stability", stability_json(s.stability, s.stability_step)},
           {"stability_worst", stability_json(s.stability_worst, s.stability_worst_step)},
-          {"stability_checks", s.stability_checks}};
+          {"stability_checks", s.stability_checks},
+          {"stability_time_s", s.stability_time_s}};
       per_sample.push_back(sample);
       if (closer_to_limit(s.stability_worst, samples[worst].stability_worst)) worst = k;
     }

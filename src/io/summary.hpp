@@ -33,6 +33,7 @@ struct SampleSummary {
   StabilityCheck stability_worst;  // the check closest to its limit, rechecks included
   Step stability_worst_step = 0;
   int stability_checks = 0;
+  double stability_time_s = 0.0;
 };
 
 struct ModelSummary {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace granrheo::protocol {
@@ -76,29 +77,39 @@ void Frames<D>::at_boundary(RunContext<D>& context, Step n) {
 }
 
 template <int D>
+void StabilityWatch<D>::begin(RunContext<D>& context) {
+  if (context.first_step < context.steps) check(context, context.first_step, false);
+}
+
+template <int D>
 Step StabilityWatch<D>::next_boundary(Step n) const {
-  if (!checked_) return n;
-  return recheck_builds_ > 0 ? next_multiple(n, kPollSteps) : kNoBoundary;
+  return checked_ && recheck_builds_ > 0 ? next_multiple(n, kPollSteps) : kNoBoundary;
 }
 
 template <int D>
 void StabilityWatch<D>::at_boundary(RunContext<D>& context, Step n) {
-  if (n >= context.steps || context.stop_requested) return;
-  const std::int64_t builds = context.simulation.list.builds();
-  if (checked_ && (recheck_builds_ <= 0 || builds - builds_at_last_check_ < recheck_builds_)) {
-    return;
-  }
-  const StabilityCheck check = check_stability(context.simulation, context.run, n, &warm_start_);
+  if (!checked_ || recheck_builds_ <= 0 || n >= context.steps || context.stop_requested) return;
+  if (context.simulation.list.builds() - builds_at_last_check_ < recheck_builds_) return;
+  check(context, n, true);
+}
+
+template <int D>
+void StabilityWatch<D>::check(RunContext<D>& context, Step n, bool recheck) {
+  const auto started = std::chrono::steady_clock::now();
+  const StabilityCheck result =
+      check_stability(context.simulation, context.run, n, &warm_start_, recheck);
   RunStats& stats = context.stats;
-  if (!checked_) stats.stability = check;
-  if (!checked_ || closer_to_limit(check, stats.stability_worst)) {
-    stats.stability_worst = check;
+  stats.stability_time_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!checked_) stats.stability = result;
+  if (!checked_ || closer_to_limit(result, stats.stability_worst)) {
+    stats.stability_worst = result;
     stats.stability_worst_step = n;
   }
   ++stats.stability_checks;
   checked_ = true;
-  builds_at_last_check_ = builds;
-  if (report_) report_(check, n);
+  builds_at_last_check_ = context.simulation.list.builds();
+  if (report_) report_(result, n);
 }
 
 template <int D>

@@ -88,10 +88,12 @@ class StabilityWatch final : public RunDuty<D> {
       : recheck_builds_(recheck_builds), report_(std::move(report)) {}
   static constexpr Step kPollSteps = 64;
 
+  void begin(RunContext<D>& context) override;
   Step next_boundary(Step n) const override;
   void at_boundary(RunContext<D>& context, Step n) override;
 
  private:
+  void check(RunContext<D>& context, Step n, bool recheck);
   std::int64_t recheck_builds_;
   Report report_;
   bool checked_ = false;

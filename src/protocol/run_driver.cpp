@@ -47,7 +47,7 @@ OutputRow protocol_row(const StrainProtocol& strain, Step n, double dt) {
 
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start) {
+                               std::vector<double>* warm_start, bool recheck) {
   const Particles<D>& particles = simulation.particles;
   // The step sets the time and the image shifts again before it uses them.
   simulation.boundary.set_time(time_at(n, run.dt));
@@ -68,7 +68,9 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
     contacts.find_and_apply_at_rest(particles, simulation.list, simulation.integrator.law(),
                                     acceleration);
     scratch = {};
-    check.spectrum = contact_spectrum<D>(particles.size(), contacts, 300, 1e-6, warm_start);
+    check.spectrum = recheck
+                         ? contact_spectrum<D>(particles.size(), contacts, 50, 1e-3, warm_start)
+                         : contact_spectrum<D>(particles.size(), contacts, 300, 1e-6, warm_start);
   }
   const double mass = particles.mass;
   check.eigenvalue_limit =
@@ -119,6 +121,8 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
     for (const auto& duty : duties) next = std::min(next, duty->next_boundary(n));
     return std::max(next, n);
   };
+  for (const auto& duty : duties) duty->begin(context);
+  context.start = std::chrono::steady_clock::now();
   ContactScratch contact_scratch;
   Step n = state.step;
   Step next = next_visit(n);
@@ -155,8 +159,8 @@ template RunStats run_shear<2>(Packing<2>, const ShearRun&, const RunDuties<2>&,
 template RunStats run_shear<3>(Packing<3>, const ShearRun&, const RunDuties<3>&,
                                const std::atomic<int>*, const Restore<3>&);
 template StabilityCheck check_stability<2>(Simulation<2>&, const ShearRun&, Step,
-                                           std::vector<double>*);
+                                           std::vector<double>*, bool);
 template StabilityCheck check_stability<3>(Simulation<3>&, const ShearRun&, Step,
-                                           std::vector<double>*);
+                                           std::vector<double>*, bool);
 
 }  // namespace granrheo::protocol

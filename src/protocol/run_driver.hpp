@@ -60,6 +60,9 @@ class RunDuty {
   RunDuty& operator=(const RunDuty&) = delete;
   virtual ~RunDuty() = default;
 
+  // Before the first step, before the run's clock starts (the stability check of the starting
+  // configuration, which the stepping time leaves out as it leaves out the preparation).
+  virtual void begin(RunContext<D>& /*context*/) {}
   // The first boundary m >= n at which this duty wants at_boundary; kNoBoundary: none.
   virtual Step next_boundary(Step /*n*/) const { return kNoBoundary; }
   virtual void at_boundary(RunContext<D>& /*context*/, Step /*n*/) {}
@@ -89,9 +92,12 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
 // scheme's limit (integrate/stability.hpp). It sets the boundary's time to t_n and refreshes the
 // list's image shifts, both of which step n sets again before it uses them; the grains, the list
 // and the integrator are only read, so the run's bits are the same with the check as without.
-// `warm_start` (optional) carries the power iteration's vector from one check to the next.
+// `warm_start` (optional) carries the power iteration's vector from one check to the next; a
+// recheck (`recheck`) stops the iteration sooner (50 sweeps, 1e-3 relative change): any
+// Rayleigh quotient is a lower bound on the largest eigenvalue, and the warm start is already
+// close to the stiffest mode.
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start = nullptr);
+                               std::vector<double>* warm_start = nullptr, bool recheck = false);
 
 }  // namespace granrheo::protocol

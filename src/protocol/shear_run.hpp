@@ -30,9 +30,10 @@ struct ShearRun {
   // when it completes and when it is asked to stop.
   Step checkpoint_every = 0;
   double checkpoint_interval_s = 0.0;
-  // The stability check is repeated at the first step after every this many neighbor-list
-  // rebuilds (the contact network rearranges under large strain); 0: only before the first step.
-  std::int64_t stability_recheck_builds = 64;
+  // The stability check is repeated at the first boundary (looked at every 64 steps) after
+  // every this many neighbor-list rebuilds (the contact network rearranges under large strain); 0:
+  // only before the first step.
+  std::int64_t stability_recheck_builds = 128;
 };
 
 // Number of steps of the whole protocol (the last partial step is completed).
@@ -105,6 +106,8 @@ struct RunStats {
   StabilityCheck stability_worst;
   Step stability_worst_step = 0;
   int stability_checks = 0;
+  double stability_time_s = 0.0;  // wall-clock time of the checks (the rechecks are within
+                                  // wall_time_s, the first one is not)
 };
 
 // A run that produced non-finite values or overlaps beyond half a diameter.

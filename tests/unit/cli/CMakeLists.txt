@@ -13,3 +13,11 @@ add_dependencies(test_restart_cli granrheo)
 granrheo_add_test(test_cli_bad_input unit SOURCES bad_input_test.cpp)
 target_compile_definitions(test_cli_bad_input PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
 add_dependencies(test_cli_bad_input granrheo)
+
+granrheo_add_test(test_cli_protocols unit SOURCES protocols_test.cpp)
+target_compile_definitions(test_cli_protocols PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
+add_dependencies(test_cli_protocols granrheo)
+
+granrheo_add_test(test_cli_flow_fit unit SOURCES flow_fit_test.cpp)
+target_compile_definitions(test_cli_flow_fit PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
+add_dependencies(test_cli_flow_fit granrheo)

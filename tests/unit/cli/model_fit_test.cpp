@@ -327,10 +327,161 @@ TEST(CliPlot, WritesPngAndPdf) {
   EXPECT_EQ(r.stdout_text, png.string() + "\n");
   EXPECT_EQ(read_file(png).substr(0, 4), "\x89PNG");
   EXPECT_EQ(read_file(fs::path(png).replace_extension(".pdf")).substr(0, 4), "%PDF");
+  // A single curve is labelled by its protocol's defining values, and the model's name.
+  EXPECT_EQ(read_file(fs::path(png).replace_extension(".legend.txt")),
+            "$\\omega = 10^{-1}$, $\\gamma_0 = 1$ (otsuki-hayakawa)\n");
 
   const Result bad = granrheo("plot " + dir.string() + " --out " + (dir / "fig.svg").string());
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.stderr_text.find(".png"), std::string::npos);
+}
+
+// The figure a protocol calls for, drawn from cheap runs (model runs, and DEM runs of 300
+// grains); the legend, as written to FILE.legend.txt, names what differs between the runs.
+struct Figure {
+  Result result;
+  fs::path png;
+  std::string legend;
+};
+
+Figure plot(const std::vector<fs::path>& dirs, const fs::path& png = {}) {
+  std::string arguments = "plot";
+  // Appended piece by piece: GCC 12's -Wrestrict misfires on `" " + std::string` here.
+  for (const fs::path& dir : dirs) {
+    arguments += ' ';
+    arguments += dir.string();
+  }
+  if (!png.empty()) {
+    arguments += " --out ";
+    arguments += png.string();
+  }
+  Figure figure;
+  figure.result = granrheo(arguments);
+  figure.png = png;
+  if (figure.result.exit_code == 0) {
+    const std::string& out = figure.result.stdout_text;
+    figure.png = out.substr(0, out.find('\n'));
+    figure.legend = read_file(fs::path(figure.png).replace_extension(".legend.txt"));
+    EXPECT_EQ(read_file(figure.png).substr(0, 4), "\x89PNG");
+    EXPECT_EQ(read_file(fs::path(figure.png).replace_extension(".pdf")).substr(0, 4), "%PDF");
+  }
+  return figure;
+}
+
+fs::path model_run(const std::string& name, const std::string& arguments) {
+  const fs::path dir = scratch(name);
+  const Result r = granrheo("model --quiet " + arguments + " --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
+  return dir;
+}
+
+fs::path dem_run(const std::string& name, const std::string& arguments) {
+  const fs::path dir = scratch(name);
+  const Result r =
+      granrheo("run --quiet --set system.n=300 " + arguments + " --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
+  return dir;
+}
+
+// Today's complaint: a 3D and a 2D run at the same omega and gamma0 were both labelled by omega
+// and gamma0. What differs labels the curves; what they share titles the legend.
+TEST(CliPlot, LegendNamesWhatDiffers) {
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const fs::path three = dem_run("3d", "--set shear.omega=0.1");
+  const fs::path two =
+      dem_run("2d", "--set shear.omega=0.1 --set system.dimension=2 --set system.phi=0.87");
+  const Figure f = plot({three, two});
+  ASSERT_EQ(f.result.exit_code, 0) << f.result.stderr_text;
+  EXPECT_EQ(f.png, three / "lissajous.png");
+  EXPECT_EQ(f.legend,
+            "title: $\\omega = 10^{-1}$, $\\gamma_0 = 1$\n"
+            "3D, $\\phi = 0.67$\n"
+            "2D, $\\phi = 0.87$\n");
+}
+
+TEST(CliPlot, FlowCurveOfSteadyRuns) {
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  // Two flow curves of three rates each: the runs alike but for the rate are one curve.
+  std::vector<fs::path> dirs;
+  for (const char* eta : {"0.06", "0.2"}) {
+    for (const char* rate : {"1e-3", "1e-2", "1e-1"}) {
+      dirs.push_back(model_run(std::string("steady_") + eta + "_" + rate,
+                               std::string("--model bingham --set shear.protocol=steady "
+                                           "--set shear.strain=2 --set shear.transient_strain=0.5 "
+                                           "--set model.eta=") +
+                                   eta + " --set shear.rate=" + rate));
+    }
+  }
+  const Figure f = plot(dirs);
+  ASSERT_EQ(f.result.exit_code, 0) << f.result.stderr_text;
+  EXPECT_EQ(f.png, dirs.front() / "flow_curve.png");
+  EXPECT_EQ(f.legend, "$\\eta = 0.06$\n$\\eta = 0.2$\n");
+
+  // A DEM flow curve of one packing: labelled by its dimension and phi.
+  std::vector<fs::path> dem;
+  for (const char* rate : {"1e-2", "3e-2"}) {
+    dem.push_back(dem_run(std::string("steady_dem_") + rate,
+                          std::string("--set shear.protocol=steady --set shear.strain=1 "
+                                      "--set shear.transient_strain=0.5 --set shear.rate=") +
+                              rate));
+  }
+  const Figure g = plot(dem, scratch("flow_figure") / "flow.png");
+  ASSERT_EQ(g.result.exit_code, 0) << g.result.stderr_text;
+  EXPECT_EQ(g.legend, "3D, $\\phi = 0.67$\n");
+}
+
+TEST(CliPlot, ModuliOfSweeps) {
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const std::string sweep =
+      "--model otsuki-hayakawa --set shear.protocol=amplitude-sweep --set shear.points=3 "
+      "--set shear.cycles=2";
+  const fs::path fast = model_run("amplitude_fast", sweep + " --set shear.omega=0.1");
+  const fs::path slow = model_run("amplitude_slow", sweep + " --set shear.omega=0.05");
+  const Figure f = plot({fast, slow});
+  ASSERT_EQ(f.result.exit_code, 0) << f.result.stderr_text;
+  EXPECT_EQ(f.png, fast / "moduli.png");
+  EXPECT_EQ(f.legend, "$\\omega = 10^{-1}$\n$\\omega = 0.05$\n$G'$\n$G''$\n");
+
+  const fs::path frequency =
+      model_run("frequency",
+                "--model otsuki-hayakawa --set shear.protocol=frequency-sweep "
+                "--set shear.points=3 --set shear.cycles=2 --set shear.gamma0=0.5 "
+                "--set shear.omega_min=0.05");
+  const Figure g = plot({frequency});
+  ASSERT_EQ(g.result.exit_code, 0) << g.result.stderr_text;
+  EXPECT_EQ(g.legend, "$\\gamma_0 = 0.5$ (otsuki-hayakawa)\n$G'$\n$G''$\n");
+}
+
+TEST(CliPlot, RelaxationModulus) {
+  if (!matplotlib_available()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const std::string step =
+      "--set shear.protocol=relaxation --set shear.gamma0=0.01 "
+      "--set shear.duration=200";
+  const fs::path dem = dem_run("relaxation_dem", step);
+  const fs::path model = model_run("relaxation_model", "--model bingham " + step);
+  const Figure f = plot({dem, model}, scratch("relaxation_figure") / "g.png");
+  ASSERT_EQ(f.result.exit_code, 0) << f.result.stderr_text;
+  EXPECT_EQ(f.legend, "title: $\\gamma_0 = 10^{-2}$\nDEM\nbingham\n");
+}
+
+TEST(CliPlot, MixedProtocolsAreRefused) {
+  const fs::path steady = model_run("mixed_steady",
+                                    "--model bingham --set shear.protocol=steady "
+                                    "--set shear.strain=1 --set shear.transient_strain=0.5 "
+                                    "--set shear.rate=0.1");
+  const fs::path oscillatory = model_run("mixed_oscillatory",
+                                         "--model bingham "
+                                         "--set shear.omega=0.1");
+  const fs::path png = scratch("mixed_figure") / "fig.png";
+  const Figure f = plot({steady, oscillatory}, png);
+  EXPECT_EQ(f.result.exit_code, 2) << f.result.stderr_text;
+  EXPECT_NE(
+      f.result.stderr_text.find(oscillatory.string() + ": shear.protocol is 'oscillatory' but " +
+                                steady.string() + " is 'steady'"),
+      std::string::npos)
+      << f.result.stderr_text;
+  EXPECT_EQ(std::count(f.result.stderr_text.begin(), f.result.stderr_text.end(), '\n'), 1);
+  EXPECT_FALSE(fs::exists(png.parent_path()));
 }
 
 }  // namespace

@@ -109,6 +109,7 @@ nlohmann::json physics_of(const fs::path& summary_path) {
     // The worst check of this invocation: a resumed run does not see the checks before it.
     sample.erase("stability_worst");
     sample.erase("stability_checks");
+    sample.erase("stability_time_s");
     sample["preparation"].erase("wall_time_s");
   }
   return summary;
