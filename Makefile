@@ -13,7 +13,7 @@ FUZZ_SECONDS ?= 60
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
-.PHONY: deps build run test asan-test format-check bench paper fig2 fuzz clean
+.PHONY: deps build run test asan-test format-check bench paper fig2 protocols fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -59,6 +59,10 @@ paper: build
 # Fig. 2 alone in 3D, the whole-figure benchmark (docs/performance.md).
 fig2: build
 	bash scripts/fig2.sh
+
+# Every protocol at N = 4000, their figures and the flow-curve fit (docs/protocols.md).
+protocols: build
+	bash scripts/protocols.sh
 
 bench: build
 	./build/release/bench/bench_engine

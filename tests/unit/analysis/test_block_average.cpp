@@ -9,26 +9,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../../support/random.hpp"
 #include "analysis/block_average.hpp"
 
 namespace granrheo::analysis {
 namespace {
 
-// Standard normal deviates by the Box-Muller transform of mt19937_64 output, written out because
-// std::normal_distribution is implementation-defined and would tie the test data to libstdc++.
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    const double radius = std::sqrt(-2.0 * std::log(uniform()));
-    return radius * std::cos(2.0 * std::numbers::pi * uniform());
-  }
-
- private:
-  // In (0, 1): the top 53 bits, offset by half a step so that log() never sees 0.
-  double uniform() { return (static_cast<double>(engine_() >> 11) + 0.5) * 0x1p-53; }
-  std::mt19937_64 engine_;
-};
+using granrheo::testing::Normal;
 
 // AR(1) x_{i+1} = rho x_i + sqrt(1 - rho^2) eps_i started in its stationary law, so every x_i
 // is N(0, 1) and the correlation at lag k is rho^k.

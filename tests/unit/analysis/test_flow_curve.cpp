@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../../support/random.hpp"
 #include "analysis/flow_curve.hpp"
 
 namespace granrheo::analysis {
@@ -31,19 +32,7 @@ std::vector<double> exact_stresses(const std::vector<double>& rates) {
   return s;
 }
 
-// Standard normal deviates by Box-Muller (std::normal_distribution is implementation-defined).
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    const double radius = std::sqrt(-2.0 * std::log(uniform()));
-    return radius * std::cos(2.0 * std::numbers::pi * uniform());
-  }
-
- private:
-  double uniform() { return (static_cast<double>(engine_() >> 11) + 0.5) * 0x1p-53; }
-  std::mt19937_64 engine_;
-};
+using granrheo::testing::Normal;
 
 TEST(FlowCurve, ExactDataRecoversFreeExponent) {
   const std::vector<double> rates = log_rates(8);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../../support/cli.hpp"
 #include "../../support/files.hpp"
 #include "io/timeseries.hpp"
 
@@ -22,40 +23,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string stdout_text;
-  std::string stderr_text;
-};
-
-// ctest runs each test case as its own process, side by side: every path carries the case's name.
-std::string test_id() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "_" + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  return id;
-}
+using granrheo::testing::read_file;
+using Result = granrheo::testing::CliResult;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("granrheo_models_test_" + test_id() + "_" + name);
-  fs::remove_all(dir);
-  return dir;
+  return granrheo::testing::scratch("granrheo_models_test", name);
 }
 
-using granrheo::testing::read_file;
-
 Result granrheo(const std::string& arguments) {
-  const fs::path out = fs::temp_directory_path() / ("granrheo_models_test_" + test_id() + ".out");
-  const fs::path err = fs::temp_directory_path() / ("granrheo_models_test_" + test_id() + ".err");
-  const std::string command =
-      std::string(GRANRHEO_BINARY) + " " + arguments + " > " + out.string() + " 2> " + err.string();
-  const int status = std::system(command.c_str());
-  Result result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.stdout_text = read_file(out);
-  result.stderr_text = read_file(err);
-  return result;
+  return granrheo::testing::run_binary(GRANRHEO_BINARY, "granrheo_models_test", arguments);
 }
 
 struct Row {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../../support/cli.hpp"
 #include "../../support/files.hpp"
 
 namespace {
@@ -23,32 +24,14 @@ namespace {
 namespace fs = std::filesystem;
 using granrheo::testing::read_file;
 
-struct Result {
-  int exit_code = -1;
-  std::string stderr_text;
-};
-
-std::string test_id() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "_" + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  return id;
-}
+using Result = granrheo::testing::CliResult;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("granrheo_protocols_test_" + test_id() + "_" + name);
-  fs::remove_all(dir);
-  return dir;
+  return granrheo::testing::scratch("granrheo_protocols_test", name);
 }
 
 Result granrheo(const std::string& arguments) {
-  const fs::path err =
-      fs::temp_directory_path() / ("granrheo_protocols_test_" + test_id() + ".err");
-  const std::string command =
-      std::string(GRANRHEO_BINARY) + " " + arguments + " > /dev/null 2> " + err.string();
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(err)};
+  return granrheo::testing::run_binary(GRANRHEO_BINARY, "granrheo_protocols_test", arguments);
 }
 
 nlohmann::json summary_of(const fs::path& dir) {
