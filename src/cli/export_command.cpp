@@ -55,7 +55,7 @@ int export_lammps_command(const ExportOptions& options) {
       throw io::ConfigError(fmt::format("--sample: {} is not a sample of an ensemble of {}",
                                         options.sample, config.ensemble.samples));
     }
-    // Checked before the preparation, which may take minutes.
+    // Checked before the preparation, which is long for large packings.
     const std::filesystem::path directory = std::filesystem::absolute(options.output).parent_path();
     if (!std::filesystem::is_directory(directory)) {
       throw io::ConfigError(fmt::format("--out: '{}' is not a directory", directory.string()));

@@ -52,7 +52,7 @@ struct FireResult {
 };
 
 // The force loop in a function of its own: inlined into minimize_fire, gcc allocated its
-// registers worse (FIRE 10-25% slower on one thread, measured).
+// registers worse (measured: docs/performance.md, "Tried and dropped").
 template <int D, class Law>
 [[gnu::noinline]] void fire_forces(ContactSet<D>& contacts, const Particles<D>& particles,
                                    const VerletList<D>& list, const Law& law,

@@ -74,7 +74,7 @@ bool wait_for(const fs::path& path) {
   return false;
 }
 
-// Half a cycle of 400 grains at omega = 0.01: 1571 steps, a couple of seconds on one thread.
+// Half a cycle of 400 grains at omega = 0.01: 1571 steps.
 const std::string kRun =
     "run --quiet --threads 1 --set system.n=400 --set shear.cycles=0.5 "
     "--set shear.transient_cycles=0 --set shear.omega=0.01 --set output.every=5 "
