@@ -268,6 +268,16 @@ int run_dimension(const io::Config& config, const RunOptions& options,
       fmt::print(stderr, "granrheo: error: {}; nothing was changed\n", problem.what());
       return 2;
     }
+    for (int k = 0; k < samples; ++k) {
+      if (options.stop_at_step >= 0 && options.stop_at_step < directory.checkpoint_step(k)) {
+        fmt::print(stderr,
+                   "granrheo: error: --stop-at-step: step {} lies before the checkpoint of {} "
+                   "(step {}); nothing was changed\n",
+                   options.stop_at_step, directory.sample_dir(k).string(),
+                   directory.checkpoint_step(k));
+        return 2;
+      }
+    }
   }
   say(
       fmt::format("granrheo: {} sample{} of {} grains in {}D at phi = {} (seed {}), {} = {} steps "
@@ -460,12 +470,14 @@ int run_command(const RunOptions& options) {
       throw io::ConfigError(
           fmt::format("--stop-at-step: expected a step >= 0, got {}", options.stop_at_step));
     }
-    // Locks the directory for the run's whole life, then claims it (a new run) before anything
-    // is written.
-    directory = std::make_unique<io::RunDirectory>(config, options.resume_dir.has_value(),
-                                                   options.overwrite);
+    // Locks the directory for the run's whole life; a new run then claims it (--overwrite
+    // removes the old run's files only once the new one is known to fit on the disk).
+    directory = std::make_unique<io::RunDirectory>(config);
     check_output_space(config.output.dir, estimated_output_bytes(config, run));
-    if (!options.resume_dir) directory->write_config();
+    if (!options.resume_dir) {
+      directory->claim(options.overwrite);
+      directory->write_config();
+    }
   } catch (const io::ConfigError& error) {
     fmt::print(stderr, "granrheo: error: {}\n", error.what());
     return 2;

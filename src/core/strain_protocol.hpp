@@ -120,17 +120,24 @@ class StrainProtocol {
   }
   // A protocol without segments (a Series that carries none) is no strain at all.
   double strain(double t) const { return segments_.empty() ? 0.0 : segment_at(t).strain(t); }
-  // At the exact start of a segment after another (the end of a step strain's ramp, say) the
-  // rate is the mean of its two sides: the leapfrog's SLLOD term then stays second order
-  // across the kink, where either one-sided value makes it first order.
+  // At the start of a segment after another (the end of a step strain's ramp, say) the rate is
+  // the mean of its two sides: the leapfrog's SLLOD term then stays second order across the
+  // kink, where either one-sided value makes it first order. A step time n dt that should land
+  // on the kink may miss it by an ulp (3 x 0.2 = 0.6000000000000001), so "at" is within 1e-9
+  // of a step, relative.
   double strain_rate(double t) const {
     if (segments_.empty()) return 0.0;
     const std::size_t i = segment_index(t);
-    const StrainSegment& s = segments_[i];
-    if (i > 0 && t == s.t_begin) {
-      return 0.5 * (segments_[i - 1].strain_rate(t) + s.strain_rate(t));
+    const auto at_start = [&](std::size_t k) {
+      return k > 0 && k < segments_.size() &&
+             std::abs(t - segments_[k].t_begin) <= 1e-9 * std::abs(segments_[k].t_begin);
+    };
+    for (const std::size_t k : {i, i + 1}) {
+      if (at_start(k)) {
+        return 0.5 * (segments_[k - 1].strain_rate(t) + segments_[k].strain_rate(t));
+      }
     }
-    return s.strain_rate(t);
+    return segments_[i].strain_rate(t);
   }
   // Whole periods completed at t, over all cosine segments; 0 for a linear protocol.
   std::int64_t cycle(double t) const {

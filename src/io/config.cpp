@@ -567,6 +567,13 @@ void check_cycles(const ShearConfig& shear, bool whole) {
     fail_range("shear.cycles", "a whole number of cycles per sweep point",
                format_double(shear.cycles));
   }
+  if (whole && !(shear.transient_cycles <= shear.cycles - 1.0)) {
+    // Every point needs one whole measured cycle after its transient.
+    fail_range("shear.transient_cycles",
+               fmt::format("transient_cycles <= shear.cycles - 1 = {} (a measured cycle per point)",
+                           format_double(shear.cycles - 1.0)),
+               format_double(shear.transient_cycles));
+  }
   if (!(shear.transient_cycles >= 0.0 && shear.transient_cycles < shear.cycles)) {
     fail_range(
         "shear.transient_cycles",
@@ -595,6 +602,17 @@ void check_points(const ShearConfig& shear, double low, double high) {
   }
 }
 
+// The log-spaced points of a sweep must be finite and positive (a range of 1e-300 to 1e300
+// overflows their ratio).
+void check_sweep_points(std::string_view key, double first, double last, std::int64_t points) {
+  for (const double value : log_spaced(first, last, points)) {
+    if (!(value > 0.0 && std::isfinite(value))) {
+      fail_range(key, "a range whose log-spaced points are finite and positive",
+                 format_double(value));
+    }
+  }
+}
+
 void validate_shear(const ShearConfig& shear, double dt) {
   const std::string_view protocol = shear.protocol;
   if (protocol == "oscillatory") {
@@ -612,11 +630,15 @@ void validate_shear(const ShearConfig& shear, double dt) {
     }
   } else if (protocol == "relaxation") {
     check_positive("shear.gamma0", shear.gamma0);
-    if (!(shear.ramp_time >= dt && std::isfinite(shear.ramp_time))) {
-      // A ramp shorter than a step would be a jump of the boundary that the grains do not
-      // follow affinely.
+    // A ramp shorter than a step would be a jump of the boundary that the grains do not
+    // follow affinely; one of whole steps puts its kink on a step, where the rate is the mean
+    // of its two sides (core/strain_protocol.hpp).
+    const double ramp_steps = shear.ramp_time / dt;
+    if (!(shear.ramp_time >= dt && std::isfinite(shear.ramp_time) &&
+          std::abs(ramp_steps - std::round(ramp_steps)) <= 1e-9 * ramp_steps)) {
       fail_range("shear.ramp_time",
-                 fmt::format("a finite ramp_time >= integrator.dt = {}", format_double(dt)),
+                 fmt::format("a whole number of steps of integrator.dt = {}, at least one",
+                             format_double(dt)),
                  format_double(shear.ramp_time));
     }
     check_positive("shear.duration", shear.duration);
@@ -625,11 +647,13 @@ void validate_shear(const ShearConfig& shear, double dt) {
     check_points(shear, shear.gamma0_min, shear.gamma0_max);
     check_positive("shear.omega", shear.omega);
     check_cycles(shear, true);
+    check_sweep_points("shear.gamma0_max", shear.gamma0_min, shear.gamma0_max, shear.points);
   } else if (protocol == "frequency-sweep") {
     check_range("shear.omega_min", shear.omega_min, "shear.omega_max", shear.omega_max);
     check_points(shear, shear.omega_min, shear.omega_max);
     check_positive("shear.gamma0", shear.gamma0);
     check_cycles(shear, true);
+    check_sweep_points("shear.omega_min", shear.omega_max, shear.omega_min, shear.points);
   } else {
     std::string names;
     for (const char* name : kProtocolNames) {
@@ -641,10 +665,22 @@ void validate_shear(const ShearConfig& shear, double dt) {
   // and turned into time as step * dt. Beyond 2^53 steps neither is exact, and further on the
   // count would overflow its integer; no such run could finish anyway. The same bound holds for
   // the shortest period, which output.every = 0 divides into rows.
-  const StrainProtocol strain = strain_protocol(shear);
+  StrainProtocol strain;
+  try {
+    strain = strain_protocol(shear);
+  } catch (const std::invalid_argument& error) {  // a case the checks above should have named
+    fail(fmt::format("shear.protocol: {}", error.what()));
+  }
+  const char* frequency_key = protocol == "frequency-sweep" ? "shear.omega_max" : "shear.omega";
   for (const StrainSegment& segment : strain.segments()) {
     if (segment.shape != StrainShape::cosine) continue;
     const double steps_per_cycle = segment.period() / dt;
+    if (!(steps_per_cycle >= 2.0)) {
+      // Below two steps per period the strain is aliased: the steps would not resolve it.
+      fail_range(
+          frequency_key, "omega dt <= pi (at least 2 steps per cycle)",
+          fmt::format("{:.3g} steps per cycle (dt = {})", steps_per_cycle, format_double(dt)));
+    }
     if (!(steps_per_cycle <= 0x1p53)) {
       fail_range(
           protocol == "frequency-sweep" ? "shear.omega_min" : "shear.omega",
@@ -653,6 +689,13 @@ void validate_shear(const ShearConfig& shear, double dt) {
     }
   }
   const double steps = strain.duration() / dt;
+  if (!(steps >= 1.0)) {
+    const char* key = protocol == "steady"       ? "shear.strain"
+                      : protocol == "relaxation" ? "shear.duration"
+                                                 : "shear.cycles";
+    fail_range(key, "a protocol of at least one step",
+               fmt::format("{:.3g} steps (dt = {})", steps, format_double(dt)));
+  }
   if (!(steps <= 0x1p53)) {
     const char* key = protocol == "steady"       ? "shear.strain"
                       : protocol == "relaxation" ? "shear.duration"
@@ -862,7 +905,7 @@ void validate(const Config& config) {
     fail_range("output.dir", "a path without NUL characters", quote(config.output.dir));
   }
   if (config.output.every < 0) {
-    fail_range("output.every", "every >= 0 (0: about 1000 rows per cycle)",
+    fail_range("output.every", "every >= 0 (0: the protocol's own cadence)",
                fmt::format("{}", config.output.every));
   }
   if (config.output.trajectory_every < 0) {

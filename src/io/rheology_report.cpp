@@ -323,11 +323,6 @@ nlohmann::json write_rheology(const std::filesystem::path& dir, const StrainProt
   nlohmann::json analysis;
   analysis["protocol"] = protocol.kind();
   const std::vector<nlohmann::json>& own = records.back();
-  auto per_sample = [&](auto&& pick) {
-    std::vector<nlohmann::json> out;
-    for (std::size_t k = 0; k + 1 < records.size(); ++k) out.push_back(pick(records[k]));
-    return out;
-  };
   if (protocol.kind() == "relaxation") {
     analysis["relaxation"] = own.front();
     // G(t) after the ramp, of the run's own (ensemble) rows.
@@ -364,9 +359,15 @@ nlohmann::json write_rheology(const std::filesystem::path& dir, const StrainProt
     }
   }
   if (records.size() > 1) {
-    analysis["samples"] = per_sample([&](const std::vector<nlohmann::json>& r) {
-      return r.size() == 1 ? r.front() : nlohmann::json(r);
-    });
+    // Labelled: a failed sample has no record, so the index alone would not name the sample.
+    std::vector<nlohmann::json> samples_out;
+    for (std::size_t k = 0; k + 1 < records.size(); ++k) {
+      nlohmann::json record =
+          records[k].size() == 1 ? records[k].front() : nlohmann::json{{"points", records[k]}};
+      record["label"] = runs[k].label;
+      samples_out.push_back(record);
+    }
+    analysis["samples"] = samples_out;
   }
   return analysis;
 }

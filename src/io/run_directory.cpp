@@ -66,7 +66,7 @@ void remove_run_files(const fs::path& dir) {
 }
 
 // A new run may not mix its files with another run's.
-void claim(const fs::path& root, bool overwrite) {
+void claim_directory(const fs::path& root, bool overwrite) {
   std::error_code error;
   if (overwrite) {
     remove_run_files(root);
@@ -90,7 +90,9 @@ void claim(const fs::path& root, bool overwrite) {
 
 }  // namespace
 
-RunDirectory::RunDirectory(const Config& config, bool resume, bool overwrite)
+void RunDirectory::claim(bool overwrite) const { claim_directory(dir_, overwrite); }
+
+RunDirectory::RunDirectory(const Config& config)
     : config_(config), dir_(config.output.dir), hash_(config_hash(config)) {
   std::error_code error;
   fs::create_directories(dir_, error);
@@ -99,7 +101,6 @@ RunDirectory::RunDirectory(const Config& config, bool resume, bool overwrite)
                                   error ? error.message() : "not a directory"));
   }
   lock_ = std::make_unique<DirectoryLock>(dir_);
-  if (!resume) claim(dir_, overwrite);
   const auto samples = static_cast<int>(config.ensemble.samples);
   files_.resize(static_cast<std::size_t>(samples));
   for (int k = 0; k < samples; ++k) {

@@ -43,10 +43,12 @@ class DirectoryLock {
 
 class RunDirectory {
  public:
-  // Creates and locks config.output.dir. A new run (resume = false) then claims it: a directory
-  // holding another run's files is refused (ConfigError), unless `overwrite`, which removes
-  // them first.
-  RunDirectory(const Config& config, bool resume, bool overwrite);
+  // Creates and locks config.output.dir.
+  explicit RunDirectory(const Config& config);
+
+  // A new run claims the directory: one holding another run's files is refused (ConfigError),
+  // unless `overwrite`, which removes them.
+  void claim(bool overwrite) const;
 
   const std::filesystem::path& dir() const { return dir_; }
   int samples() const { return static_cast<int>(files_.size()); }

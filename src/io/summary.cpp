@@ -32,9 +32,7 @@ nlohmann::json number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nullptr;
 }
 
-bool periodic(const Config& config) {
-  return config.shear.protocol != "steady" && config.shear.protocol != "relaxation";
-}
+bool periodic(const Config& config) { return strain_protocol(config.shear).periodic(); }
 
 }  // namespace
 

@@ -78,7 +78,8 @@ void Frames<D>::at_boundary(RunContext<D>& context, Step n) {
 
 template <int D>
 void StabilityWatch<D>::begin(RunContext<D>& context) {
-  if (context.first_step < context.steps) check(context, context.first_step, false);
+  // Also when a resumed run is already at its end: its summary then still holds a check.
+  check(context, context.first_step, false);
 }
 
 template <int D>

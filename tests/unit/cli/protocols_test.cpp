@@ -85,6 +85,32 @@ TEST(ModelProtocols, RelaxationKelvinVoigtHoldsGGamma0) {
   EXPECT_GT(rows, 100u);
 }
 
+// A ramp of three steps of dt = 0.2: 3 x 0.2 is 0.6000000000000001 in doubles, a hair past the
+// kink at t = 0.6, and still the step on the kink gets the mean rate (gamma0 / ramp_time / 2):
+// S = G gamma0 + eta gamma0 / (2 ramp_time) with G = eta = 1, gamma0 = 0.01.
+TEST(ModelProtocols, RampEndOnAStepThatMissesItByAnUlp) {
+  const fs::path dir = scratch("kink");
+  const Result r = granrheo(
+      "model --quiet --model kelvin-voigt --set model.G=1 --set model.eta=1 "
+      "--set shear.protocol=relaxation --set shear.gamma0=0.01 --set shear.ramp_time=0.6 "
+      "--set shear.duration=1 --set output.every=1 --out " +
+      dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const std::string csv = read_file(dir / "timeseries.csv");
+  std::size_t at = 0;
+  for (int line = 0; line < 4; ++line) at = csv.find('\n', at) + 1;  // header, steps 0 to 2
+  const std::string row = csv.substr(at, csv.find('\n', at) - at);
+  ASSERT_EQ(row.substr(0, 2), "3,") << row;
+  // gamma_dot is the sixth column, S the seventh.
+  std::vector<std::string> fields;
+  for (std::size_t begin = 0, end; begin <= row.size(); begin = end + 1) {
+    end = std::min(row.find(',', begin), row.size());
+    fields.push_back(row.substr(begin, end - begin));
+  }
+  EXPECT_NEAR(std::stod(fields[5]), 0.01 / 0.6 / 2.0, 1e-15) << row;
+  EXPECT_NEAR(std::stod(fields[6]), 0.01 + 0.01 / 1.2, 1e-12) << row;
+}
+
 // Each point of a sweep: G' = G and G'' = eta omega (paper eq. (8) under gamma0 (1 - cos)).
 void check_sweep(const std::string& settings, const std::string& name) {
   const fs::path dir = scratch(name);
@@ -158,6 +184,32 @@ TEST(DemProtocols, SteadyWritesAFlowCurvePoint) {
               1e-12);
 }
 
+// An ensemble under steady shear: each sample has its flow-curve point, and the ensemble's is
+// that of the mean rows, whose time average is the mean of the samples' (the same rows), to
+// round-off.
+TEST(DemProtocols, SteadyEnsembleAveragesTheSamples) {
+  const fs::path dir = scratch("ensemble");
+  const Result r = granrheo(
+      "run --quiet --threads 2 --set system.n=300 --set ensemble.samples=2 "
+      "--set shear.protocol=steady --set shear.rate=0.02 --set shear.strain=0.6 "
+      "--set shear.transient_strain=0.2 --out " +
+      dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const auto analysis = summary_of(dir)["analysis"];
+  ASSERT_EQ(analysis["samples"].size(), 2u);
+  for (const char* key : {"S_mean", "P_mean", "Z_mean", "S_el_mean"}) {
+    const double mean = 0.5 * (analysis["samples"][0][key].get<double>() +
+                               analysis["samples"][1][key].get<double>());
+    EXPECT_NEAR(analysis["flow"][key].get<double>(), mean, 1e-12 * std::abs(mean) + 1e-18) << key;
+  }
+  EXPECT_NE(analysis["samples"][0]["S_mean"], analysis["samples"][1]["S_mean"]);
+  const std::string csv = read_file(dir / "analysis.csv");
+  EXPECT_NE(csv.find("\nsample-0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nsample-1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nensemble,"), std::string::npos) << csv;
+  EXPECT_TRUE(fs::exists(dir / "sample-1" / "timeseries.csv"));
+}
+
 // A run directory is locked for the run's life: a second run into it is refused up front, with
 // one line naming the holder, and writes nothing.
 TEST(RunDirectoryLock, SecondRunIsRefused) {
@@ -221,6 +273,20 @@ TEST(BadProtocolInput, OneLineNamingTheKey) {
       {"omega_min", "--set shear.protocol=frequency-sweep --set shear.omega_min=0",
        "shear.omega_min: expected"},
       {"unknown", "--set shear.protocol=creep", "shear.protocol: expected one of"},
+      {"ramp_not_whole_steps", "--set shear.protocol=relaxation --set shear.ramp_time=0.5",
+       "shear.ramp_time: expected a whole number of steps"},
+      {"overflowing_range",
+       "--set shear.protocol=amplitude-sweep --set shear.gamma0_min=1e-300 "
+       "--set shear.gamma0_max=1e300 --set shear.points=3",
+       "shear.gamma0_max: expected a range whose log-spaced points are finite"},
+      {"no_step",
+       "--set shear.protocol=steady --set shear.rate=1 --set shear.strain=1e-12 "
+       "--set shear.transient_strain=0",
+       "shear.strain: expected a protocol of at least one step"},
+      {"aliased", "--set shear.omega=100", "shear.omega: expected omega dt <= pi"},
+      {"no_measured_cycle",
+       "--set shear.protocol=amplitude-sweep --set shear.cycles=1 --set shear.transient_cycles=0.5",
+       "shear.transient_cycles: expected transient_cycles <= shear.cycles - 1"},
   };
   for (const BadCase& c : cases) {
     for (const std::string command : {"run --quiet ", "model --quiet --model kelvin-voigt "}) {

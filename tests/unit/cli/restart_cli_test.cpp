@@ -216,6 +216,14 @@ TEST(RestartCli, StoppedTwiceThenCompletedIsByteIdentical) {
   const Result first = granrheo(kRun + " --stop-at-step 37 --out " + dir.string(), err);
   ASSERT_EQ(first.exit_code, 3) << first.stderr_text;
   EXPECT_EQ(stopped_at(first.stderr_text), 37) << first.stderr_text;
+  // A budget before the checkpoint cannot be kept: refused, nothing changed.
+  const std::string checkpoint = read_file(dir / "checkpoint.bin");
+  const Result behind = granrheo("run --quiet --stop-at-step 10 --resume " + dir.string(), err);
+  EXPECT_EQ(behind.exit_code, 2) << behind.stderr_text;
+  EXPECT_NE(behind.stderr_text.find("--stop-at-step: step 10 lies before the checkpoint"),
+            std::string::npos)
+      << behind.stderr_text;
+  EXPECT_EQ(read_file(dir / "checkpoint.bin"), checkpoint);
   const Result second =
       granrheo("run --quiet --threads 2 --stop-at-step 600 --resume " + dir.string(), err);
   ASSERT_EQ(second.exit_code, 3) << second.stderr_text;
@@ -294,7 +302,7 @@ TEST(RestartCli, CheckpointsThatDoNotFitAreRefused) {
   std::string other_version = good;
   other_version[8] = static_cast<char>(other_version[8] + 1);
   std::string other_config = config;
-  other_config.replace(other_config.find("omega = "), 8, "omega = 2");
+  other_config.replace(other_config.find("omega = 0.01"), 12, "omega = 0.02");
   const Case cases[] = {
       {"corrupted", flipped, config, "", "checksum"},
       {"truncated", good.substr(0, good.size() - 1000), config, "", "truncated"},
