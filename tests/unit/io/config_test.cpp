@@ -523,7 +523,7 @@ TEST(Config, RoundTripAwkwardValues) {
   c.preparation.max_iterations = 1;
   c.shear.gamma0 = 1e22;
   c.shear.omega = 1234.5678;  // omega dt = 0.12: resolved by the steps
-  c.shear.cycles = 1e13;  // 5e14 steps, below 2^53
+  c.shear.cycles = 1e13;      // 5e14 steps, below 2^53
   c.shear.transient_cycles = 0.0;
   c.output.dir = "runs/\"quoted\" back\\slash\ttab\nnewline\x01 \xc3\xa9t\xc3\xa9";
   c.output.every = 123;
