@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "analysis/search.hpp"
+
 namespace granrheo::analysis {
 
 namespace {
@@ -66,41 +68,14 @@ struct ExponentSearch {
 };
 
 // Coarse log scan of [exponent_min, exponent_max], then golden section in u = log n on the best
-// scan point's neighbours (the scheme of model_fit.cpp's yield-strain search).
+// scan point's neighbours (analysis/search.hpp, as model_fit.cpp's yield-strain search).
 ExponentSearch search_exponent(const Data& d, const HerschelBulkleyOptions& opt) {
   const auto chi2 = [&](double u) { return solve_linear(d, std::exp(u)).chi2; };
   const double u0 = std::log(opt.exponent_min), u1 = std::log(opt.exponent_max);
-  const double du = (u1 - u0) / (opt.scan_points - 1);
-  int best = 0;
-  double best_chi2 = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < opt.scan_points; ++j) {
-    const double f = chi2(u0 + j * du);
-    if (f < best_chi2) {
-      best_chi2 = f;
-      best = j;
-    }
-  }
-  double a = u0 + std::max(best - 1, 0) * du, b = u0 + std::min(best + 1, opt.scan_points - 1) * du;
-  const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;  // 1 / golden ratio
-  double c = b - ratio * (b - a), e = a + ratio * (b - a);
-  double fc = chi2(c), fe = chi2(e);
-  while (b - a > opt.tolerance) {
-    if (fc <= fe) {  // minimum in [a, e]
-      b = e;
-      e = c;
-      fe = fc;
-      c = b - ratio * (b - a);
-      fc = chi2(c);
-    } else {  // minimum in [c, b]
-      a = c;
-      c = e;
-      fc = fe;
-      e = a + ratio * (b - a);
-      fe = chi2(e);
-    }
-  }
-  double u = fc <= fe ? c : e;
-  if (std::min(fc, fe) > best_chi2) u = u0 + best * du;  // rounding noise in a flat chi^2
+  const ScanGoldenResult search =
+      scan_and_golden_section(chi2, u0, u1, opt.scan_points, opt.tolerance);
+  // Rounding noise in a flat chi^2 can leave the search worse than the scan.
+  const double u = search.value > search.scan_value ? search.scan_u : search.u;
   // The search cannot leave the bracket, so a minimum beyond it ends within the final width of
   // an end.
   const bool at_edge = u - u0 <= 2.0 * opt.tolerance || u1 - u <= 2.0 * opt.tolerance;

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "analysis/fit.hpp"
+#include "analysis/search.hpp"
 
 namespace granrheo::analysis {
 
@@ -71,39 +72,12 @@ Search search_gamma_c(const Problem& pb, const FitOptions& opt) {
     throw std::invalid_argument("fit_model: need 0 < gamma_c_min < gamma_c_max, scan_points >= 3");
   }
   const double u0 = std::log(opt.gamma_c_min), u1 = std::log(opt.gamma_c_max);
-  const double du = (u1 - u0) / (opt.scan_points - 1);
-  int best = 0;
-  double best_rss = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < opt.scan_points; ++j) {
-    const double f = pb.rss(std::exp(u0 + j * du));
-    if (f < best_rss) {
-      best_rss = f;
-      best = j;
-    }
-  }
-  double a = u0 + std::max(best - 1, 0) * du, b = u0 + std::min(best + 1, opt.scan_points - 1) * du;
-  const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;  // 1 / golden ratio
-  double c = b - ratio * (b - a), d = a + ratio * (b - a);
-  double fc = pb.rss(std::exp(c)), fd = pb.rss(std::exp(d));
-  while (b - a > opt.tolerance) {
-    if (fc <= fd) {  // minimum in [a, d]: d becomes the upper end, c the new inner right point
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - ratio * (b - a);
-      fc = pb.rss(std::exp(c));
-    } else {  // minimum in [c, b]
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + ratio * (b - a);
-      fd = pb.rss(std::exp(d));
-    }
-  }
+  const ScanGoldenResult search = scan_and_golden_section(
+      [&pb](double u) { return pb.rss(std::exp(u)); }, u0, u1, opt.scan_points, opt.tolerance);
   // Keep the scan point if the golden search ended worse (a jump in the Bingham RSS).
-  const double u = fc <= fd ? c : d;
-  const double gc = std::min(fc, fd) <= best_rss ? std::exp(u) : std::exp(u0 + best * du);
-  return {gc, std::exp(b) - std::exp(a)};
+  const double gc =
+      search.value <= search.scan_value ? std::exp(search.u) : std::exp(search.scan_u);
+  return {gc, std::exp(search.b) - std::exp(search.a)};
 }
 
 }  // namespace

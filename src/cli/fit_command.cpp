@@ -19,6 +19,19 @@ namespace granrheo::cli {
 
 namespace {
 
+// The fit's JSON file (its directory created); 0, or 1 with a one-line error.
+int write_fit_json(const std::filesystem::path& output, const nlohmann::json& json, bool quiet) {
+  try {
+    if (output.has_parent_path()) std::filesystem::create_directories(output.parent_path());
+    io::write_json(output.string(), json);
+  } catch (const std::exception& failure) {
+    fmt::print(stderr, "granrheo: error: {}\n", failure.what());
+    return 1;
+  }
+  if (!quiet) fmt::print(stderr, "granrheo: wrote {}\n", output.string());
+  return 0;
+}
+
 constexpr const char* kVersion = GRANRHEO_VERSION;
 
 // The one parameter the fit holds fixed rather than fits.
@@ -204,15 +217,7 @@ int fit_flow_curve(const FitOptions& options) {
     fmt::print(stderr, "granrheo: warning: these points do not determine the fit: {}\n",
                fit.reason);
   }
-  try {
-    if (output.has_parent_path()) fs::create_directories(output.parent_path());
-    io::write_json(output.string(), json);
-  } catch (const std::exception& failure) {
-    fmt::print(stderr, "granrheo: error: {}\n", failure.what());
-    return 1;
-  }
-  if (!options.quiet) fmt::print(stderr, "granrheo: wrote {}\n", output.string());
-  return 0;
+  return write_fit_json(output, json, options.quiet);
 }
 
 }  // namespace
@@ -319,15 +324,7 @@ int fit_command(const FitOptions& options) {
                "data do not determine it\n",
                searched.gamma_c_min, searched.gamma_c_max);
   }
-  try {
-    if (output.has_parent_path()) fs::create_directories(output.parent_path());
-    io::write_json(output.string(), json);
-  } catch (const std::exception& failure) {
-    fmt::print(stderr, "granrheo: error: {}\n", failure.what());
-    return 1;
-  }
-  if (!options.quiet) fmt::print(stderr, "granrheo: wrote {}\n", output.string());
-  return 0;
+  return write_fit_json(output, json, options.quiet);
 }
 
 }  // namespace granrheo::cli
