@@ -36,5 +36,6 @@ target_link_libraries(granrheo_observe INTERFACE granrheo::integrate)
 
 add_subdirectory(analysis)
 add_subdirectory(io)
+add_subdirectory(sweep)
 add_subdirectory(protocol)
 add_subdirectory(cli)

@@ -10,6 +10,7 @@
 #include "cli/model_command.hpp"
 #include "cli/plot_command.hpp"
 #include "cli/run_command.hpp"
+#include "cli/sweep_command.hpp"
 #include "io/config.hpp"
 
 namespace {
@@ -122,6 +123,36 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   export_app->add_flag("--quiet", export_lammps.quiet, "No message on stderr");
 
+  granrheo::cli::SweepOptions sweep;
+  CLI::App* sweep_app = app.add_subcommand(
+      "sweep",
+      "Run the points of a sweep file (config keys over lists or ranges, times samples), each an "
+      "ordinary run directory, on local processes, MPI ranks, or one --point at a time");
+  sweep_app->add_option("SWEEP", sweep.sweep_path, "Sweep file (TOML; docs/sweeps.md)")->required();
+  sweep_app->add_option("--out", sweep.output_dir,
+                        "Sweep directory (default runs/<the sweep file's name>)");
+  sweep_app
+      ->add_option("--jobs", sweep.jobs,
+                   "Points at once (default: the cores divided by --threads); under mpirun, per "
+                   "rank (default 1)")
+      ->check(CLI::Range(1, 4096));
+  sweep_app->add_option("--threads", sweep.threads, "OpenMP threads of each point (default 1)")
+      ->check(CLI::Range(1, 4096));
+  sweep_app->add_flag("--list", sweep.list, "Print the points (points.csv) and run nothing");
+  sweep_app->add_option("--point", sweep.point,
+                        "Run point I alone in this process (for job arrays and workflow engines)");
+  sweep_app->add_flag("--dry-run", sweep.dry_run,
+                      "Print each point's status and length; write nothing");
+  sweep_app->add_flag("--quiet", sweep.quiet, "No progress or messages on stderr");
+
+  granrheo::cli::CollectOptions collect;
+  CLI::App* collect_app = app.add_subcommand(
+      "collect",
+      "Write a sweep's tables: DIR/sweep.csv (one row per point) and DIR/summary.csv "
+      "(mean and standard error over the samples)");
+  collect_app->add_option("DIR", collect.dir, "Sweep directory")->required();
+  collect_app->add_flag("--quiet", collect.quiet, "No message on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -140,6 +171,8 @@ int main(int argc, char** argv) {
       return granrheo::cli::fit_command(fit);
     }
     if (plot_app->parsed()) return granrheo::cli::plot_command(plot);
+    if (sweep_app->parsed()) return granrheo::cli::sweep_command(sweep);
+    if (collect_app->parsed()) return granrheo::cli::collect_command(collect);
     if (export_app->parsed()) return granrheo::cli::export_lammps_command(export_lammps);
   } catch (const granrheo::io::ConfigError& error) {
     std::fprintf(stderr, "granrheo: error: %s\n", one_line(error.what()).c_str());

@@ -948,4 +948,8 @@ std::vector<Species> resolved_species(const SystemConfig& system) {
   return species;
 }
 
+std::string toml_literal(double value) { return format_double(value); }
+
+std::string toml_literal(std::string_view text) { return quote(text); }
+
 }  // namespace granrheo::io

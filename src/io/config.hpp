@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/strain_protocol.hpp"
@@ -154,6 +155,11 @@ StrainProtocol strain_protocol(const ShearConfig& shear);
 // The points of a sweep: `points` values from `first` to `last`, evenly spaced in log (first
 // and last exactly).
 std::vector<double> log_spaced(double first, double last, std::int64_t points);
+
+// TOML literals as to_toml writes them: a double that reads back to the same bits (integral
+// values keep a ".0"), and a basic string with its escapes.
+std::string toml_literal(double value);
+std::string toml_literal(std::string_view text);
 
 // Per-species grain counts as they will be created: explicit species, or `diameters` split
 // evenly over `n` (the remainder going to the first species).

@@ -1,0 +1,41 @@
+// Child processes for the sweep: each point of a sweep runs as its own process, so that a crash,
+// a kill or a blow-up loses that point alone.
+#pragma once
+
+#include <sys/types.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granrheo::cli {
+
+struct ExitStatus {
+  bool exited = true;  // false: ended by a signal
+  int code = 0;        // exit code, or the signal's number
+  // The shell's convention: the exit code, or 128 + signal.
+  int exit_code() const { return exited ? code : 128 + code; }
+  // "exit code 2", "killed by SIGKILL".
+  std::string describe() const;
+};
+
+// Starts `argv` (argv[0] the executable's path) with stdin from /dev/null and stdout and stderr
+// appended to `log`. The child gets its own process group, so that a terminal's Ctrl-C reaches
+// only the parent, which forwards one SIGTERM (a run stops at a second signal without its
+// checkpoint); and it gets SIGTERM when the parent dies. Throws std::runtime_error when the
+// process cannot be created.
+pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log);
+
+// The child's exit status once it has ended; nullopt while it runs.
+std::optional<ExitStatus> poll_child(pid_t pid);
+
+// Blocks until the child ends.
+ExitStatus wait_child(pid_t pid);
+
+// This executable's path (/proc/self/exe).
+std::string self_executable();
+
+// Sleeps `seconds`, returning early when a signal arrives.
+void nap(double seconds);
+
+}  // namespace granrheo::cli

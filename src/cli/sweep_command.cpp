@@ -1,0 +1,425 @@
+#include "cli/sweep_command.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <numeric>
+
+#include "cli/child_process.hpp"
+#include "cli/run_command.hpp"
+#include "cli/setup.hpp"
+#include "cli/signals.hpp"
+#include "cli/sweep_farm.hpp"
+#include "io/durable_file.hpp"
+#include "protocol/run_driver.hpp"
+#include "sweep/results.hpp"
+#include "sweep/sweep_file.hpp"
+
+namespace granrheo::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// An exclusive flock on `path`, waited for, held until destroyed: the few files that several
+// point processes may create at once (the sweep's description, a shared packing).
+class WaitedLock {
+ public:
+  explicit WaitedLock(const fs::path& path)
+      : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0) {
+      throw io::OutputError(
+          fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
+    }
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno != EINTR) {
+        ::close(fd_);
+        throw io::OutputError(
+            fmt::format("{}: cannot lock: {}", path.string(), std::strerror(errno)));
+      }
+    }
+  }
+  ~WaitedLock() { ::close(fd_); }
+  WaitedLock(const WaitedLock&) = delete;
+  WaitedLock& operator=(const WaitedLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+std::string default_output_dir(const std::string& sweep_path) {
+  return (fs::path("runs") / fs::path(sweep_path).stem()).string();
+}
+
+// Creates DIR with its sweep.json and points.csv, or checks that DIR holds this very sweep.
+void prepare_directory(const SweepContext& context) {
+  std::error_code error;
+  fs::create_directories(context.dir / "logs", error);
+  if (error) {
+    throw io::ConfigError(fmt::format("--out: cannot create {}: {}",
+                                      (context.dir / "logs").string(), error.message()));
+  }
+  const WaitedLock lock(context.dir / "sweep.json.lock");
+  const std::string description = sweep::describe(context.sweep).dump(2) + "\n";
+  const fs::path path = context.dir / "sweep.json";
+  if (fs::exists(path)) {
+    if (io::read_whole_file(path.string()) != description) {
+      throw io::ConfigError(fmt::format(
+          "--out: {} holds another sweep (its sweep.json differs from what {} gives); use "
+          "another --out, or remove the directory",
+          context.dir.string(), context.sweep.source));
+    }
+  } else {
+    io::write_file_atomically(path.string(), description);
+  }
+  const fs::path table = context.dir / "points.csv";
+  const std::string points = sweep::points_table(context.sweep);
+  if (!fs::exists(table) || io::read_whole_file(table.string()) != points) {
+    io::write_file_atomically(table.string(), points);
+  }
+}
+
+// The config `granrheo run` would resolve for the point (output.every's "about 1000 rows per
+// cycle" made a number), so that its config.toml is what a plain run writes.
+io::Config point_config(const sweep::Point& point) {
+  io::Config config = point.config;
+  if (config.output.every == 0) {
+    config.output.every = protocol::auto_output_every(shear_run(config));
+  }
+  return config;
+}
+
+// Grain-steps: what orders the points, longest first, and gives the ETA.
+double point_cost(const sweep::Point& point) {
+  if (!point.invalid.empty()) return 0.0;
+  try {
+    return static_cast<double>(protocol::total_steps(shear_run(point.config))) *
+           static_cast<double>(point.config.system.n) *
+           static_cast<double>(point.config.ensemble.samples);
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+// `--point I`: the point in this process, as `granrheo run --resume DIR/points/NAME`, which
+// starts from step 0 when the point has no checkpoint yet and continues it otherwise.
+int run_point(const SweepContext& context, int index) {
+  const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
+  auto say = [&](const std::string& line) {
+    if (!context.quiet) fmt::print(stderr, "granrheo: sweep: {}\n", line);
+  };
+  const sweep::Outcome before = sweep::point_outcome(context.dir, point.name);
+  if (before.status == sweep::Status::done) {
+    say(fmt::format("point {} ({}) is done", index, point.name));
+    return 0;
+  }
+  auto fail = [&](int code, const std::string& reason) {
+    fmt::print(stderr, "granrheo: error: point {} ({}): {}\n", index, point.name, reason);
+    sweep::record_failure(context.dir, point.name, code, reason);
+    return code;
+  };
+  if (!point.invalid.empty()) return fail(2, point.invalid);
+  const io::Config config = point_config(point);
+  const fs::path run_dir = sweep::point_path(context.dir, point.name);
+  const std::string config_text = io::to_toml(config);
+  try {
+    fs::create_directories(run_dir);
+    const fs::path config_file = run_dir / "config.toml";
+    if (fs::exists(config_file)) {
+      if (io::read_whole_file(config_file.string()) != config_text) {
+        return fail(2, fmt::format("{} holds a run of another config; remove it to run the point "
+                                   "afresh",
+                                   run_dir.string()));
+      }
+    } else {
+      io::write_file_atomically(config_file.string(), config_text);
+    }
+  } catch (const std::exception& error) {
+    return fail(1, error.what());
+  }
+  sweep::clear_failure(context.dir, point.name);
+  say(fmt::format("point {} ({}): {}", index, point.name,
+                  before.status == sweep::Status::pending ? "starting" : "continuing"));
+  RunOptions run;
+  run.resume_dir = run_dir.string();
+  run.threads = context.threads;
+  run.quiet = context.quiet;
+  const int code = run_command(run);
+  const int signal = stop_signal().load();
+  if (code != 0 && signal == 0) {
+    const sweep::Outcome after = sweep::point_outcome(context.dir, point.name);
+    sweep::record_failure(context.dir, point.name, code,
+                          !after.reason.empty()
+                              ? after.reason
+                              : fmt::format("granrheo run --resume {} ended with exit code {}; its "
+                                            "messages are in this process's log",
+                                            run_dir.string(), code));
+  }
+  return code;
+}
+
+void print_list(const SweepContext& context) { fmt::print("{}", points_table(context.sweep)); }
+
+int dry_run(const SweepContext& context) {
+  int invalid = 0;
+  fmt::print("index,name,status,steps,grains,dir\n");
+  for (const sweep::Point& point : context.sweep.points) {
+    std::string status = sweep::status_name(sweep::point_outcome(context.dir, point.name).status);
+    long long steps = 0;
+    if (!point.invalid.empty()) {
+      status = "invalid: " + point.invalid;
+      ++invalid;
+    } else {
+      steps = static_cast<long long>(protocol::total_steps(shear_run(point.config)));
+    }
+    fmt::print("{},{},{},{},{},{}\n", point.index, sweep::csv_field(point.name),
+               sweep::csv_field(status), steps, point.config.system.n,
+               sweep::csv_field(sweep::point_path(context.dir, point.name).string()));
+  }
+  if (!context.quiet) {
+    fmt::print(stderr, "granrheo: sweep: {} points, {} invalid; nothing written\n",
+               context.sweep.points.size(), invalid);
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::vector<int> points_to_run(const SweepContext& context) {
+  std::vector<int> order;
+  std::vector<double> cost(context.sweep.points.size(), 0.0);
+  for (const sweep::Point& point : context.sweep.points) {
+    if (sweep::point_outcome(context.dir, point.name).status == sweep::Status::done) continue;
+    order.push_back(point.index);
+    cost[static_cast<std::size_t>(point.index)] = point_cost(point);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return cost[static_cast<std::size_t>(a)] > cost[static_cast<std::size_t>(b)];
+  });
+  return order;
+}
+
+std::vector<std::string> point_command(const SweepContext& context, int index) {
+  return {self_executable(),
+          "sweep",
+          context.sweep_path,
+          "--out",
+          context.dir.string(),
+          "--point",
+          std::to_string(index),
+          "--threads",
+          std::to_string(context.threads),
+          "--quiet"};
+}
+
+pid_t start_point(const SweepContext& context, int index) {
+  const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
+  return spawn_child(point_command(context, index),
+                     sweep::log_path(context.dir, point.name).string());
+}
+
+void finish_point(const SweepContext& context, int index, const ExitStatus& status) {
+  const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
+  if (status.exited && status.code == 0) return;
+  // The point's process recorded what it knew; a kill it could not, and the log says more.
+  const std::string logged = sweep::last_error_line(sweep::log_path(context.dir, point.name));
+  const std::string reason =
+      status.exited ? (logged.empty() ? status.describe() : logged)
+                    : status.describe() + (logged.empty() ? "" : "; last logged: " + logged);
+  sweep::record_failure(context.dir, point.name, status.exit_code(), reason);
+}
+
+SweepProgress::SweepProgress(const SweepContext& context, const std::vector<int>& order)
+    : context_(context), start_(std::chrono::steady_clock::now()) {
+  total_ = static_cast<int>(context.sweep.points.size());
+  done_ = total_ - static_cast<int>(order.size());
+  for (int index : order) {
+    remaining_cost_ += point_cost(context.sweep.points[static_cast<std::size_t>(index)]);
+  }
+}
+
+void SweepProgress::started(int) { ++running_; }
+
+void SweepProgress::finished(int index, const ExitStatus& status, bool stopping) {
+  --running_;
+  const sweep::Point& point = context_.sweep.points[static_cast<std::size_t>(index)];
+  const bool ok = status.exited && status.code == 0;
+  if (ok) {
+    ++done_;
+    finished_cost_ += point_cost(point);
+  } else if (!stopping) {
+    ++failed_;
+  }
+  remaining_cost_ -= point_cost(point);
+  if (context_.quiet) return;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::string eta;
+  if (finished_cost_ > 0.0 && remaining_cost_ > 0.0) {
+    eta = fmt::format(", ETA {:.0f} s", remaining_cost_ * elapsed / finished_cost_);
+  }
+  const std::string what =
+      ok ? "done"
+         : (stopping ? "stopped"
+                     : "failed (" + status.describe() + "; " +
+                           sweep::point_outcome(context_.dir, point.name).reason + ")");
+  fmt::print(stderr, "granrheo: sweep: point {} ({}) {}; {}/{} done, {} running, {} failed{}\n",
+             index, point.name, what, done_, total_, running_, failed_, eta);
+}
+
+int finish_sweep(const SweepContext& context, int stopped_by) {
+  const sweep::Collected collected = sweep::collect(context.dir);
+  if (!context.quiet) {
+    fmt::print(stderr,
+               "granrheo: sweep: {} of {} points done, {} failed, {} not finished; wrote {}\n",
+               collected.done, collected.points, collected.failed, collected.unfinished,
+               (context.dir / "sweep.csv").string());
+  }
+  if (stopped_by != 0) {
+    if (!context.quiet) {
+      fmt::print(stderr, "granrheo: sweep: stopped by {}; the same command continues the sweep\n",
+                 signal_name(stopped_by));
+    }
+    return stop_exit_code(stopped_by);
+  }
+  if (collected.failed > 0) {
+    std::string names;
+    for (const std::string& name : collected.failed_names) names += " " + name;
+    fmt::print(stderr,
+               "granrheo: error: {} point(s) failed:{} (reasons in {}; the same command retries "
+               "them)\n",
+               collected.failed, names, (context.dir / "sweep.csv").string());
+    return 1;
+  }
+  return collected.unfinished > 0 ? 1 : 0;
+}
+
+int run_local_pool(const SweepContext& context, int jobs) {
+  const std::vector<int> order = points_to_run(context);
+  SweepProgress progress(context, order);
+  if (!context.quiet) {
+    fmt::print(
+        stderr, "granrheo: sweep: {} points, {} to run, {} at a time, {} thread(s) each -> {}\n",
+        context.sweep.points.size(), order.size(), jobs, context.threads, context.dir.string());
+  }
+  std::map<pid_t, int> running;
+  std::size_t next = 0;
+  bool forwarded = false;
+  while (next < order.size() || !running.empty()) {
+    const int signal = stop_signal().load();
+    if (signal != 0 && !forwarded) {
+      // One SIGTERM each: the runs checkpoint and stop (a second would stop them without).
+      for (const auto& [pid, index] : running) ::kill(pid, SIGTERM);
+      forwarded = true;
+    }
+    while (signal == 0 && next < order.size() && static_cast<int>(running.size()) < jobs) {
+      const int index = order[next++];
+      running.emplace(start_point(context, index), index);
+      progress.started(index);
+    }
+    if (signal != 0 && running.empty()) break;
+    bool any = false;
+    for (auto it = running.begin(); it != running.end();) {
+      if (const std::optional<ExitStatus> status = poll_child(it->first)) {
+        // Asked to stop, a point that ended by the signal or its stop code is unfinished, not
+        // failed: the next run of the sweep continues it.
+        const bool stopped_here = signal != 0 && (!status->exited || status->code >= 128);
+        if (!stopped_here) finish_point(context, it->second, *status);
+        progress.finished(it->second, *status, signal != 0);
+        it = running.erase(it);
+        any = true;
+      } else {
+        ++it;
+      }
+    }
+    if (!any) nap(0.05);
+  }
+  return finish_sweep(context, stop_signal().load());
+}
+
+int sweep_command(const SweepOptions& options) {
+  install_stop_handlers();
+  SweepContext context;
+  try {
+    if (options.threads < 1) {
+      throw io::ConfigError(fmt::format("--threads: expected at least 1, got {}", options.threads));
+    }
+    if (options.jobs < 0) {
+      throw io::ConfigError(fmt::format("--jobs: expected at least 1, got {}", options.jobs));
+    }
+    context.sweep_path = options.sweep_path;
+    context.dir = options.output_dir.value_or(default_output_dir(options.sweep_path));
+    context.threads = options.threads;
+    context.quiet = options.quiet;
+    context.sweep = sweep::load_sweep(options.sweep_path, context.dir.string());
+    if (options.point) {
+      const int count = static_cast<int>(context.sweep.points.size());
+      if (*options.point < 0 || *options.point >= count) {
+        throw io::ConfigError(fmt::format("--point: expected an index from 0 to {}, got {}",
+                                          count - 1, *options.point));
+      }
+    }
+    if (options.list) {
+      print_list(context);
+      return 0;
+    }
+    if (options.dry_run) return dry_run(context);
+    prepare_directory(context);
+  } catch (const io::ConfigError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  } catch (const io::OutputError& error) {
+    fmt::print(stderr, "granrheo: error: --out: {}\n", error.what());
+    return 2;
+  }
+  if (options.point) return run_point(context, *options.point);
+
+  if (under_mpi_launcher()) {
+    if (const std::optional<int> code = run_mpi_farm(context, options.jobs)) return *code;
+  }
+  // One driver per directory; the points' own locks would refuse a second one point by point.
+  const fs::path lock_path = context.dir / "sweep.lock";
+  const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    fmt::print(stderr, "granrheo: error: --out: another granrheo sweep is running in {}\n",
+               context.dir.string());
+    return 2;
+  }
+  const int cores = std::max(1, omp_get_num_procs());
+  const int jobs = options.jobs > 0 ? options.jobs : std::max(1, cores / options.threads);
+  const int code = run_local_pool(context, jobs);
+  ::close(lock_fd);
+  return code;
+}
+
+int collect_command(const CollectOptions& options) {
+  try {
+    const sweep::Collected collected = sweep::collect(options.dir);
+    if (!options.quiet) {
+      fmt::print(stderr,
+                 "granrheo: collect: {} of {} points done, {} failed, {} not finished; wrote {} "
+                 "and {}\n",
+                 collected.done, collected.points, collected.failed, collected.unfinished,
+                 (fs::path(options.dir) / "sweep.csv").string(),
+                 (fs::path(options.dir) / "summary.csv").string());
+    }
+    return collected.done == collected.points ? 0 : 1;
+  } catch (const io::OutputError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 1;
+  } catch (const std::runtime_error& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  }
+}
+
+}  // namespace granrheo::cli

@@ -1,0 +1,73 @@
+// What the ways of running a sweep's points share (cli/sweep_command.cpp): the local pool of
+// processes and the task farm over MPI ranks start each point as its own process, record its
+// outcome in the sweep's directory, and report the sweep's progress alike.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli/child_process.hpp"
+#include "sweep/sweep_file.hpp"
+
+namespace granrheo::cli {
+
+struct SweepContext {
+  sweep::Sweep sweep;
+  std::filesystem::path dir;
+  std::string sweep_path;
+  int threads = 1;
+  bool quiet = false;
+};
+
+// The points not done yet, longest first (grain-steps: the period 2 pi / omega, the strain and
+// the size set a point's length), ties in index order.
+std::vector<int> points_to_run(const SweepContext& context);
+
+// `granrheo sweep FILE --out DIR --point I`: point I as its own process, its output appended to
+// DIR/logs/NAME.log.
+std::vector<std::string> point_command(const SweepContext& context, int index);
+pid_t start_point(const SweepContext& context, int index);
+
+// Records why a point's process failed (its exit code, or the signal that killed it, and the
+// last error line of its log); nothing for a success.
+void finish_point(const SweepContext& context, int index, const ExitStatus& status);
+
+// Points done / running / failed, and an ETA from the grain-steps done so far, one line on
+// stderr per finished point.
+class SweepProgress {
+ public:
+  SweepProgress(const SweepContext& context, const std::vector<int>& order);
+  void started(int index);
+  // `stopping`: the sweep was asked to stop, and a point that ended unfinished is not a failure.
+  void finished(int index, const ExitStatus& status, bool stopping);
+
+ private:
+  const SweepContext& context_;
+  std::chrono::steady_clock::time_point start_;
+  int total_ = 0;
+  int done_ = 0;
+  int running_ = 0;
+  int failed_ = 0;
+  double remaining_cost_ = 0.0;
+  double finished_cost_ = 0.0;
+};
+
+// Collects the tables and returns the sweep's exit code: 0 all done, 1 some failed (named) or
+// unfinished, 128 + signal when stopped.
+int finish_sweep(const SweepContext& context, int stopped_by);
+
+// Whether this process was started by an MPI launcher (mpirun, srun with PMIx).
+bool under_mpi_launcher();
+
+// Under an MPI launcher with more than one rank: rank 0 hands the points out one by one to every
+// rank (itself included), each running `jobs_per_rank` points at a time as child processes, and
+// returns the sweep's exit code on every rank. nullopt when not under MPI or with one rank (the
+// local pool then runs the sweep). A build without MPI refuses to run under a launcher.
+std::optional<int> run_mpi_farm(const SweepContext& context, int jobs_per_rank);
+
+}  // namespace granrheo::cli
