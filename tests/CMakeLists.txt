@@ -14,3 +14,4 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(physics)
+add_subdirectory(integration)

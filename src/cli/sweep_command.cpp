@@ -56,6 +56,9 @@ class WaitedLock {
   int fd_;
 };
 
+// The reason a point's process records when it cannot tell why its run failed.
+constexpr const char* kUnexplainedFailure = "granrheo run ended with exit code";
+
 std::string default_output_dir(const std::string& sweep_path) {
   return (fs::path("runs") / fs::path(sweep_path).stem()).string();
 }
@@ -123,7 +126,7 @@ int run_point(const SweepContext& context, int index) {
     return 0;
   }
   auto fail = [&](int code, const std::string& reason) {
-    fmt::print(stderr, "granrheo: error: point {} ({}): {}\n", index, point.name, reason);
+    fmt::print(stderr, "granrheo: error: {}\n", reason);
     sweep::record_failure(context.dir, point.name, code, reason);
     return code;
   };
@@ -156,13 +159,13 @@ int run_point(const SweepContext& context, int index) {
   const int code = run_command(run);
   const int signal = stop_signal().load();
   if (code != 0 && signal == 0) {
+    // A failed sample's error is in the run's summary.json; for any other failure only the
+    // messages on stderr say why, which the local pool and the MPI farm read from the log.
     const sweep::Outcome after = sweep::point_outcome(context.dir, point.name);
-    sweep::record_failure(context.dir, point.name, code,
-                          !after.reason.empty()
-                              ? after.reason
-                              : fmt::format("granrheo run --resume {} ended with exit code {}; its "
-                                            "messages are in this process's log",
-                                            run_dir.string(), code));
+    sweep::record_failure(
+        context.dir, point.name, code,
+        !after.reason.empty() ? after.reason
+                              : fmt::format("{} {}", kUnexplainedFailure, code));
   }
   return code;
 }
@@ -230,7 +233,12 @@ pid_t start_point(const SweepContext& context, int index) {
 void finish_point(const SweepContext& context, int index, const ExitStatus& status) {
   const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
   if (status.exited && status.code == 0) return;
-  // The point's process recorded what it knew; a kill it could not, and the log says more.
+  // The point's process recorded what it knew, unless it was killed; the log may say more.
+  const sweep::Outcome recorded = sweep::point_outcome(context.dir, point.name);
+  if (status.exited && recorded.status == sweep::Status::failed &&
+      recorded.reason.rfind(kUnexplainedFailure, 0) != 0) {
+    return;
+  }
   const std::string logged = sweep::last_error_line(sweep::log_path(context.dir, point.name));
   const std::string reason =
       status.exited ? (logged.empty() ? status.describe() : logged)

@@ -167,7 +167,15 @@ std::string last_error_line(const fs::path& log) {
     last = line;
     if (line.find("error:") != std::string::npos) last_error = line;
   }
-  return last_error.empty() ? last : last_error;
+  std::string chosen = last_error.empty() ? last : last_error;
+  // The reason alone, without the program's prefix.
+  for (const char* prefix : {"granrheo: error: ", "granrheo: "}) {
+    if (chosen.rfind(prefix, 0) == 0) {
+      chosen = chosen.substr(std::string_view(prefix).size());
+      break;
+    }
+  }
+  return chosen;
 }
 
 nlohmann::json read_description(const fs::path& dir) {

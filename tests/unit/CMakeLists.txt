@@ -1,5 +1,5 @@
 # Mirrors src/: one folder per layer.
-foreach(layer core space contact neighbor integrate observe protocol analysis io cli)
+foreach(layer core space contact neighbor integrate observe protocol analysis io sweep cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
