@@ -164,8 +164,7 @@ int run_point(const SweepContext& context, int index) {
     const sweep::Outcome after = sweep::point_outcome(context.dir, point.name);
     sweep::record_failure(
         context.dir, point.name, code,
-        !after.reason.empty() ? after.reason
-                              : fmt::format("{} {}", kUnexplainedFailure, code));
+        !after.reason.empty() ? after.reason : fmt::format("{} {}", kUnexplainedFailure, code));
   }
   return code;
 }

@@ -9,3 +9,11 @@ function(granrheo_add_script_test name script)
   set_tests_properties(${name} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        ENVIRONMENT OMP_WAIT_POLICY=passive ${ARGN})
 endfunction()
+
+add_executable(test_sweep_cli sweep_cli_test.cpp)
+target_link_libraries(test_sweep_cli PRIVATE GTest::gtest GTest::gtest_main granrheo_warnings)
+target_compile_definitions(test_sweep_cli PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>"
+                           GRANRHEO_MPIEXEC="$<$<BOOL:${GRANRHEO_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
+add_dependencies(test_sweep_cli granrheo)
+gtest_discover_tests(test_sweep_cli PROPERTIES LABELS integration ENVIRONMENT
+                     OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "../../support/cli.hpp"
 #include "io/durable_file.hpp"
 #include "sweep/sweep_file.hpp"
-#include "../../support/cli.hpp"
 
 namespace granrheo::sweep {
 namespace {

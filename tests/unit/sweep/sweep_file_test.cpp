@@ -138,8 +138,7 @@ TEST(SweepFile, AValueTheConfigRefusesMakesThatPointInvalidOnly) {
 }
 
 TEST(SweepFile, BadFilesGetOneLineNamingTheKey) {
-  EXPECT_NE(error_of("[sweep]\n\"shear.gamma\" = [1.0]\n").find("shear.gamma"),
-            std::string::npos);
+  EXPECT_NE(error_of("[sweep]\n\"shear.gamma\" = [1.0]\n").find("shear.gamma"), std::string::npos);
   EXPECT_NE(error_of("[sweep]\n\"shear.gamma0\" = []\n").find("no values"), std::string::npos);
   EXPECT_NE(error_of("[sweep]\n\"system.phi\" = [\"dense\"]\n").find("system.phi"),
             std::string::npos);
