@@ -2,160 +2,22 @@
 
 #include <fmt/format.h>
 
-#include <bit>
 #include <cmath>
-#include <cstring>
 #include <string_view>
-#include <type_traits>
+
+#include "io/tagged_file.hpp"
 
 namespace granrheo::io {
 
-static_assert(std::endian::native == std::endian::little,
-              "checkpoints are written in little-endian byte order");
-
 namespace {
 
-constexpr std::string_view kMagic = "GRRHCKPT";
+constexpr FileFormat kFormat{"GRRHCKPT", kCheckpointFormatVersion, kCheckpointHeaderBytes,
+                             "granrheo checkpoint"};
 
-template <class T>
-struct IsVector : std::false_type {};
-template <class T>
-struct IsVector<std::vector<T>> : std::true_type {
-  using Element = T;
-};
-
-// Type codes in the field tags: a field read as another type is caught by its tag.
-template <class T>
-constexpr std::uint32_t type_code() {
-  if constexpr (IsVector<T>::value) {
-    return 0x100u | type_code<typename IsVector<T>::Element>();
-  } else if constexpr (std::is_same_v<T, bool>) {
-    return 1;
-  } else if constexpr (std::is_floating_point_v<T>) {
-    return 0x10u | static_cast<std::uint32_t>(sizeof(T));
-  } else if constexpr (std::is_signed_v<T>) {
-    return 0x20u | static_cast<std::uint32_t>(sizeof(T));
-  } else {
-    return 0x30u | static_cast<std::uint32_t>(sizeof(T));
-  }
-}
-
-template <class T>
-std::uint32_t field_tag(std::string_view name) {
-  std::uint32_t hash = 2166136261u;  // FNV-1a 32
-  for (const char c : name) {
-    hash ^= static_cast<unsigned char>(c);
-    hash *= 16777619u;
-  }
-  return hash ^ (type_code<T>() << 20);
-}
-
-template <class T>
-void append_raw(std::string& out, const T& value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.append(bytes, sizeof(T));
-}
-
-// Appends each field to a byte string.
-class Writer {
- public:
-  explicit Writer(std::string& out) : out_(out) {}
-
-  template <class T>
-  void operator()(std::string_view name, T& field) {
-    append_raw(out_, field_tag<T>(name));
-    if constexpr (IsVector<T>::value) {
-      using Element = typename IsVector<T>::Element;
-      append_raw(out_, static_cast<std::uint64_t>(field.size()));
-      if (!field.empty()) {
-        out_.append(reinterpret_cast<const char*>(field.data()), field.size() * sizeof(Element));
-      }
-    } else if constexpr (std::is_same_v<T, bool>) {
-      append_raw(out_, static_cast<std::uint64_t>(field ? 1 : 0));
-    } else {
-      static_assert(sizeof(T) == 8, "scalars are 8 bytes");
-      append_raw(out_, field);
-    }
-  }
-
- private:
-  std::string& out_;
-};
-
-// Reads the fields back, checking every tag and length against the bytes that are left.
-class Reader {
- public:
-  Reader(std::string_view payload, const std::string& name) : payload_(payload), name_(name) {}
-
-  template <class T>
-  void operator()(std::string_view name, T& field) {
-    const auto tag = take<std::uint32_t>(name);
-    if (tag != field_tag<T>(name)) {
-      fail(
-          fmt::format("field '{}' expected at payload byte {}, another field found there: the "
-                      "file has another layout (written by another granrheo version?)",
-                      name, position_ - sizeof(tag)));
-    }
-    if constexpr (IsVector<T>::value) {
-      using Element = typename IsVector<T>::Element;
-      const auto count = take<std::uint64_t>(name);
-      const std::size_t left = payload_.size() - position_;
-      if (count > left / sizeof(Element)) {
-        fail(
-            fmt::format("field '{}' claims {} elements, but only {} bytes are left: truncated or "
-                        "corrupted",
-                        name, count, left));
-      }
-      field.resize(static_cast<std::size_t>(count));
-      // An empty vector's data() may be null, which memcpy does not accept even for 0 bytes.
-      if (!field.empty()) {
-        std::memcpy(field.data(), payload_.data() + position_, field.size() * sizeof(Element));
-      }
-      position_ += field.size() * sizeof(Element);
-    } else if constexpr (std::is_same_v<T, bool>) {
-      const auto value = take<std::uint64_t>(name);
-      if (value > 1) fail(fmt::format("field '{}' holds {}, not a truth value", name, value));
-      field = value == 1;
-    } else {
-      field = take<T>(name);
-    }
-  }
-
-  std::size_t left() const { return payload_.size() - position_; }
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw CheckpointError(fmt::format("{}: {}", name_, what));
-  }
-
- private:
-  template <class T>
-  T take(std::string_view field) {
-    if (payload_.size() - position_ < sizeof(T)) {
-      fail(fmt::format("truncated in field '{}' (payload byte {} of {})", field, position_,
-                       payload_.size()));
-    }
-    T value;
-    std::memcpy(&value, payload_.data() + position_, sizeof(T));
-    position_ += sizeof(T);
-    return value;
-  }
-
-  std::string_view payload_;
-  std::size_t position_ = 0;
-  const std::string& name_;
-};
-
-template <class T>
-T read_at(std::string_view bytes, std::size_t offset) {
-  T value;
-  std::memcpy(&value, bytes.data() + offset, sizeof(T));
-  return value;
-}
+using Reader = FieldReader<CheckpointError>;
 
 std::string_view payload_of(const CheckpointImage& image) {
-  return std::string_view(image.bytes)
-      .substr(kCheckpointHeaderBytes, image.bytes.size() - kCheckpointHeaderBytes - 8);
+  return file_payload(kFormat, image.bytes);
 }
 
 template <int D>
@@ -246,54 +108,21 @@ std::uint64_t config_hash(const Config& config) {
 template <int D>
 std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
                               Particles<D>& particles, VerletList<D>& list) {
-  std::string bytes(kMagic);
-  append_raw(bytes, kCheckpointFormatVersion);
-  append_raw(bytes, static_cast<std::uint32_t>(D));
-  append_raw(bytes, config_hash);
-  append_raw(bytes, sample.run.step);
-  append_raw(bytes, std::uint64_t{0});  // payload length, filled in below
-  Writer writer(bytes);
-  visit_checkpoint<Writer, D>(writer, sample, particles, list);
-  const auto payload_bytes = static_cast<std::uint64_t>(bytes.size() - kCheckpointHeaderBytes);
-  std::memcpy(bytes.data() + 32, &payload_bytes, sizeof(payload_bytes));
-  append_raw(bytes, fnv1a(bytes));
+  std::string bytes = begin_file(kFormat, static_cast<std::uint32_t>(D),
+                                 {config_hash, static_cast<std::uint64_t>(sample.run.step)});
+  FieldWriter writer(bytes);
+  visit_checkpoint<FieldWriter, D>(writer, sample, particles, list);
+  finish_file(kFormat, bytes);
   return bytes;
 }
 
 CheckpointImage parse_checkpoint(std::string bytes, const std::string& name) {
-  auto fail = [&](const std::string& what) {
-    throw CheckpointError(fmt::format("{}: {}", name, what));
-  };
-  if (bytes.size() < kMagic.size() || std::string_view(bytes).substr(0, kMagic.size()) != kMagic) {
-    fail("not a granrheo checkpoint (no GRRHCKPT magic)");
-  }
-  if (bytes.size() < kCheckpointHeaderBytes + 8) {
-    fail(fmt::format("truncated: {} bytes, shorter than the header", bytes.size()));
-  }
+  check_file<CheckpointError>(kFormat, bytes, name);
   CheckpointImage image;
-  image.header.version = read_at<std::uint32_t>(bytes, 8);
-  if (image.header.version != kCheckpointFormatVersion) {
-    fail(fmt::format("format version {}, this granrheo reads version {}", image.header.version,
-                     kCheckpointFormatVersion));
-  }
-  image.header.dimension = read_at<std::uint32_t>(bytes, 12);
-  image.header.config_hash = read_at<std::uint64_t>(bytes, 16);
-  image.header.step = read_at<Step>(bytes, 24);
-  const auto payload_bytes = read_at<std::uint64_t>(bytes, 32);
-  const std::uint64_t expected = kCheckpointHeaderBytes + 8;
-  if (payload_bytes > bytes.size() || payload_bytes + expected != bytes.size()) {
-    fail(fmt::format("truncated or padded: {} bytes, the header announces {}", bytes.size(),
-                     payload_bytes <= bytes.size()
-                         ? fmt::format("{}", payload_bytes + expected)
-                         : fmt::format("a payload of {}", payload_bytes)));
-  }
-  const std::string_view checked = std::string_view(bytes).substr(0, bytes.size() - 8);
-  if (read_at<std::uint64_t>(bytes, bytes.size() - 8) != fnv1a(checked)) {
-    fail("corrupted: the checksum does not match the contents");
-  }
-  if (image.header.dimension != 2 && image.header.dimension != 3) {
-    fail(fmt::format("dimension {} is neither 2 nor 3", image.header.dimension));
-  }
+  image.header.version = kCheckpointFormatVersion;
+  image.header.dimension = file_dimension(bytes);
+  image.header.config_hash = file_word(bytes, 0);
+  image.header.step = static_cast<Step>(file_word(bytes, 1));
   image.bytes = std::move(bytes);
   image.name = name;
   return image;
@@ -332,9 +161,7 @@ void read_checkpoint(const CheckpointImage& image, SampleCheckpoint& sample,
   }
   Reader reader(payload_of(image), image.name);
   visit_checkpoint<Reader, D>(reader, sample, particles, list);
-  if (reader.left() != 0) {
-    reader.fail(fmt::format("{} bytes after the last field: another layout", reader.left()));
-  }
+  reader.finish();
   check_sample<D>(image, sample, particles);
   check_list<D>(image, particles.size(), list);
 }
