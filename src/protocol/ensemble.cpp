@@ -37,7 +37,9 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
         restore = std::move(resumed->restore);
       } else {
         const auto start = std::chrono::steady_clock::now();
-        packing = prepare_packing<D>(sample_spec);
+        std::optional<Packing<D>> given;
+        if (hooks.packing) given = hooks.packing(k);
+        packing = given ? std::move(*given) : prepare_packing<D>(sample_spec);
         result.preparation_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (packing.relaxation.interrupted) {
@@ -46,6 +48,7 @@ std::vector<SampleResult> run_ensemble(const PackingSpec& spec, const ShearRun& 
         }
       }
       result.relaxation = packing.relaxation;
+      result.has_relaxation = packing.has_relaxation;
       if (hooks.prepared) hooks.prepared(k, result);
       RunDuties<D> duties = hooks.duties ? hooks.duties(k) : RunDuties<D>{};
       duties.push_back(std::make_unique<RowSink<D>>(

@@ -18,7 +18,8 @@ namespace granrheo::protocol {
 struct SampleResult {
   std::uint64_t seed = 0;
   FireResult relaxation;
-  double preparation_s = 0.0;
+  bool has_relaxation = true;  // Packing::has_relaxation
+  double preparation_s = 0.0;  // FIRE, or reading the given packing
   RunStats stats;
   std::vector<OutputRow> rows;  // all of the run's rows, those before a resume included
   std::string error;            // empty when the sample completed or was stopped
@@ -42,6 +43,9 @@ template <int D>
 struct SampleHooks {
   // Sample k's resume point, or nullopt: the sample is prepared and sheared afresh.
   std::function<std::optional<ResumedSample<D>>(int sample)> resume;
+  // Sample k's packing when it is given instead of prepared (a prepared packing file), or
+  // nullopt: FIRE prepares it from the spec. Asked only when there is no resume point.
+  std::function<std::optional<Packing<D>>(int sample)> packing;
   // Called once the sample's packing is ready (prepared, or resumed), before its first step.
   std::function<void(int sample, const SampleResult& prepared)> prepared;
   // The duties of sample k's run (protocol/duties.hpp). The ensemble adds its own row

@@ -27,6 +27,8 @@ struct Packing {
   Particles<D> particles;
   Box<D> box;
   FireResult relaxation;
+  // false: the grains came without a FIRE result (a LAMMPS data file); relaxation is all zero.
+  bool has_relaxation = true;
 };
 
 // Edge of the cubic box that holds the spec's grains at its packing fraction.
