@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "io/packing_file.hpp"
 #include "io/tagged_file.hpp"
 
 namespace granrheo::io {
@@ -34,21 +35,7 @@ void check_sample(const CheckpointImage& image, const SampleCheckpoint& sample,
   for (double edge : sample.box_length) {
     if (!std::isfinite(edge) || edge <= 0.0) fail("a box edge is not positive");
   }
-  const std::size_t n = particles.size();
-  if (n == 0) fail("no grains");
-  for (int d = 0; d < D; ++d) {
-    if (particles.position[d].size() != n || particles.velocity[d].size() != n ||
-        particles.acceleration[d].size() != n) {
-      fail("the per-grain arrays differ in length");
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(particles.position[d][i])) fail("a grain position is not finite");
-    }
-  }
-  if (particles.id.size() != n) fail("the per-grain arrays differ in length");
-  for (double radius : particles.radius) {
-    if (!std::isfinite(radius) || radius <= 0.0) fail("a grain radius is not positive");
-  }
+  if (const std::string problem = grains_problem(particles); !problem.empty()) fail(problem);
 }
 
 template <int D>
@@ -176,6 +163,9 @@ protocol::Packing<D> checkpoint_packing(const CheckpointImage& image, SampleChec
   for (int d = 0; d < D; ++d)
     packing.box.length[d] = sample.box_length[static_cast<std::size_t>(d)];
   packing.relaxation = sample.relaxation;
+  // A packing read from a LAMMPS data file came without a FIRE result and was checkpointed with
+  // the zero one; FIRE itself reports convergence or at least one iteration.
+  packing.has_relaxation = sample.relaxation.iterations > 0 || sample.relaxation.converged;
   return packing;
 }
 

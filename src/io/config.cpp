@@ -315,6 +315,22 @@ constexpr KeySpec key(std::string_view name) {
                  [](const Config& config) { return write_value((config.*Section).*Field); }};
 }
 
+// A string key whose empty default is left out of `to_toml`, so that the config.toml of a run
+// that does not use it (and the config hash of its checkpoints) stays as it was before the key
+// existed.
+template <auto Section, auto Field>
+constexpr KeySpec omitted_when_empty(std::string_view name) {
+  return KeySpec{name,
+                 [](const toml::node& node, Config& config, const Where& where) {
+                   read_value(node, (config.*Section).*Field, where);
+                 },
+                 [](const Config& config) -> std::optional<std::string> {
+                   const std::string& value = (config.*Section).*Field;
+                   if (value.empty()) return std::nullopt;
+                   return write_value(value);
+                 }};
+}
+
 // Order here is the order of `to_toml`'s output: sections, then keys, as in config.hpp.
 constexpr std::array kKeys{
     key<&Config::system, &SystemConfig::dimension>("system.dimension"),
@@ -323,6 +339,7 @@ constexpr std::array kKeys{
     key<&Config::system, &SystemConfig::diameters>("system.diameters"),
     key<&Config::system, &SystemConfig::species>("system.species"),
     key<&Config::system, &SystemConfig::seed>("system.seed"),
+    omitted_when_empty<&Config::system, &SystemConfig::packing>("system.packing"),
     key<&Config::contact, &ContactConfig::k>("contact.k"),
     key<&Config::contact, &ContactConfig::eta>("contact.eta"),
     key<&Config::integrator, &IntegratorConfig::dt>("integrator.dt"),
@@ -903,6 +920,15 @@ void validate(const Config& config) {
   // A NUL ends the path for the operating system, which would write somewhere else than asked.
   if (config.output.dir.find('\0') != std::string::npos) {
     fail_range("output.dir", "a path without NUL characters", quote(config.output.dir));
+  }
+  if (config.system.packing.find('\0') != std::string::npos) {
+    fail_range("system.packing", "a path without NUL characters", quote(config.system.packing));
+  }
+  if (!config.system.packing.empty() && config.ensemble.samples > 1) {
+    fail(fmt::format(
+        "system.packing: one packing file is one sample, but ensemble.samples = {}; shear the "
+        "file with ensemble.samples = 1, or prepare the samples with system.packing = \"\"",
+        config.ensemble.samples));
   }
   if (config.output.every < 0) {
     fail_range("output.every", "every >= 0 (0: the protocol's own cadence)",

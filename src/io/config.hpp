@@ -36,6 +36,10 @@ struct SystemConfig {
   std::vector<double> diameters = {0.7, 0.8, 0.9, 1.0};
   std::vector<Species> species;
   std::uint64_t seed = 1;
+  // A prepared packing to shear instead of preparing one with FIRE (io/packing_file.hpp): a
+  // file of `granrheo prepare` or a LAMMPS data file, relative to the current directory; its
+  // grains must match dimension, n, the species and phi. "" prepares with FIRE from `seed`.
+  std::string packing;
 };
 
 struct ContactConfig {

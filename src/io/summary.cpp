@@ -80,6 +80,12 @@ nlohmann::json RunSummary::to_json() const {
           {"stability_worst", stability_json(s.stability_worst, s.stability_worst_step)},
           {"stability_checks", s.stability_checks},
           {"stability_time_s", s.stability_time_s}};
+      if (!s.packing.empty()) sample["preparation"]["packing"] = s.packing;
+      if (!s.has_relaxation) {
+        for (const char* key : {"iterations", "max_force", "converged"}) {
+          sample["preparation"][key] = nullptr;
+        }
+      }
       per_sample.push_back(sample);
       if (closer_to_limit(s.stability_worst, samples[worst].stability_worst)) worst = k;
     }

@@ -24,6 +24,10 @@ struct SampleSummary {
   std::string error;
   protocol::FireResult preparation;
   double preparation_s = 0.0;
+  // The packing file the grains came from (system.packing; "": prepared by FIRE), and whether
+  // it held a FIRE result (a LAMMPS data file does not: the FIRE fields are then null).
+  std::string packing;
+  bool has_relaxation = true;
   Step steps = 0;
   double wall_time_s = 0.0;
   std::int64_t neighbor_builds = 0;

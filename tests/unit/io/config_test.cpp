@@ -38,8 +38,9 @@ bool same(const Config& a, const Config& b) {
   return a.system.dimension == b.system.dimension && a.system.n == b.system.n &&
          a.system.phi == b.system.phi && a.system.diameters == b.system.diameters &&
          same_species(a.system.species, b.system.species) && a.system.seed == b.system.seed &&
-         a.contact.k == b.contact.k && a.contact.eta == b.contact.eta &&
-         a.integrator.dt == b.integrator.dt && a.neighbor.skin == b.neighbor.skin &&
+         a.system.packing == b.system.packing && a.contact.k == b.contact.k &&
+         a.contact.eta == b.contact.eta && a.integrator.dt == b.integrator.dt &&
+         a.neighbor.skin == b.neighbor.skin &&
          a.preparation.force_tolerance == b.preparation.force_tolerance &&
          a.preparation.max_iterations == b.preparation.max_iterations &&
          a.shear.protocol == b.shear.protocol && a.shear.gamma0 == b.shear.gamma0 &&
@@ -525,6 +526,7 @@ TEST(Config, RoundTripAwkwardValues) {
   c.shear.omega = 1234.5678;  // omega dt = 0.12: resolved by the steps
   c.shear.cycles = 1e13;      // 5e14 steps, below 2^53
   c.shear.transient_cycles = 0.0;
+  c.system.packing = "packings/\"odd\" name\t\xc3\xa9.bin";
   c.output.dir = "runs/\"quoted\" back\\slash\ttab\nnewline\x01 \xc3\xa9t\xc3\xa9";
   c.output.every = 123;
   ASSERT_NO_THROW(validate(c));
@@ -566,6 +568,33 @@ TEST(Config, WritesEveryKeyInSectionOrder) {
     at = found;
   }
   EXPECT_EQ(text.find("species"), std::string::npos) << "empty species are left out";
+}
+
+TEST(Config, PackingIsWrittenOnlyWhenSet) {
+  // Left out when empty: the config.toml (and the checkpoint hash) of a run without it stays.
+  EXPECT_EQ(to_toml(Config{}).find("packing"), std::string::npos) << to_toml(Config{});
+  Config c = parse_config("[system]\npacking = \"prepared/p.bin\"", "c.toml");
+  EXPECT_EQ(c.system.packing, "prepared/p.bin");
+  EXPECT_NE(to_toml(c).find("seed = 1\npacking = \"prepared/p.bin\"\n"), std::string::npos)
+      << to_toml(c);
+  apply_override(c, "system.packing=other.data");
+  EXPECT_EQ(c.system.packing, "other.data");
+  EXPECT_TRUE(same(parse_config(to_toml(c), "rt.toml"), c));
+}
+
+TEST(Config, PackingIsOneSample) {
+  Config c;
+  c.system.packing = "p.bin";
+  c.ensemble.samples = 2;
+  try {
+    validate(c);
+    ADD_FAILURE() << "ensemble.samples = 2 with system.packing was accepted";
+  } catch (const ConfigError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(message.rfind("system.packing: one packing file is one sample", 0), 0u) << message;
+  }
+  c.ensemble.samples = 1;
+  EXPECT_NO_THROW(validate(c));
 }
 
 TEST(Config, WritesSpeciesAsInlineTables) {
