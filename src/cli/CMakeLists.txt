@@ -1,5 +1,6 @@
 add_library(granrheo_cli STATIC setup.cpp run_command.cpp model_command.cpp fit_command.cpp
-                                plot_command.cpp export_command.cpp signals.cpp)
+                                plot_command.cpp export_command.cpp prepare_command.cpp
+                                signals.cpp)
 add_library(granrheo::cli ALIAS granrheo_cli)
 target_link_libraries(granrheo_cli PUBLIC granrheo::io granrheo::protocol PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
 target_compile_definitions(granrheo_cli PRIVATE GRANRHEO_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@
 #include "cli/setup.hpp"
 #include "io/config.hpp"
 #include "io/lammps_data.hpp"
+#include "io/packing_file.hpp"
 #include "protocol/preparation.hpp"
 
 namespace granrheo::cli {
@@ -28,18 +29,24 @@ template <int D>
 void export_dimension(const io::Config& config, const ExportOptions& options) {
   const protocol::PackingSpec spec = packing_spec(config, options.sample);
   const auto start = std::chrono::steady_clock::now();
-  const protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  // The grains the run would shear: those of system.packing when it is set.
+  const protocol::Packing<D> packing = config.system.packing.empty()
+                                           ? protocol::prepare_packing<D>(spec)
+                                           : io::load_packing<D>(config).packing;
   const double preparation_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string origin = config.system.packing.empty()
+                                 ? fmt::format("seed {}", spec.seed)
+                                 : fmt::format("from {}", config.system.packing);
   const std::string title =
-      fmt::format("granrheo packing, {}D, N = {}, phi = {}, seed {}, FIRE residual force {:.3g}", D,
-                  packing.particles.size(), spec.phi, spec.seed, packing.relaxation.max_force);
+      fmt::format("granrheo packing, {}D, N = {}, phi = {}, {}, FIRE residual force {:.3g}", D,
+                  packing.particles.size(), spec.phi, origin, packing.relaxation.max_force);
   io::write_lammps_data<D>(options.output, packing.particles, packing.box, title);
   if (!options.quiet) {
     fmt::print(stderr,
-               "granrheo: wrote {}: {} grains in {}D, box edge {:.6g}, seed {}; FIRE {} after {} "
+               "granrheo: wrote {}: {} grains in {}D, box edge {:.6g}, {}; FIRE {} after {} "
                "iterations, residual force {:.2e}, {:.1f} s\n",
-               options.output, packing.particles.size(), D, packing.box.length[0], spec.seed,
+               options.output, packing.particles.size(), D, packing.box.length[0], origin,
                packing.relaxation.converged ? "converged" : "stopped",
                packing.relaxation.iterations, packing.relaxation.max_force, preparation_s);
   }
@@ -71,6 +78,9 @@ int export_lammps_command(const ExportOptions& options) {
     } else {
       export_dimension<3>(config, options);
     }
+  } catch (const io::PackingError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
   } catch (const std::invalid_argument& error) {
     // The packing cannot be made from this config (e.g. a box too small for the neighbor list).
     fmt::print(stderr, "granrheo: error: {}\n", error.what());

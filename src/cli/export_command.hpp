@@ -1,5 +1,6 @@
-// `granrheo export-lammps`: prepares the packing that `granrheo run` would shear for a config
-// and writes it as a LAMMPS data file (io/lammps_data.hpp), for running LAMMPS on the same grains.
+// `granrheo export-lammps`: prepares the packing that `granrheo run` would shear for a config (or
+// reads it from system.packing) and writes it as a LAMMPS data file (io/lammps_data.hpp), for
+// running LAMMPS on the same grains.
 #pragma once
 
 #include <optional>

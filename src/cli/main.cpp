@@ -9,6 +9,7 @@
 #include "cli/fit_command.hpp"
 #include "cli/model_command.hpp"
 #include "cli/plot_command.hpp"
+#include "cli/prepare_command.hpp"
 #include "cli/run_command.hpp"
 #include "io/config.hpp"
 
@@ -122,6 +123,22 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   export_app->add_flag("--quiet", export_lammps.quiet, "No message on stderr");
 
+  granrheo::cli::PrepareOptions prepare;
+  CLI::App* prepare_app = app.add_subcommand(
+      "prepare",
+      "Prepare the packing `granrheo run` would shear and write it for system.packing = FILE");
+  prepare_app->add_option("config", prepare.config_path,
+                          "TOML config; without it, the built-in default");
+  prepare_app
+      ->add_option("--set", prepare.overrides, "Override a key: section.key=value (repeatable)")
+      ->allow_extra_args(false);
+  prepare_app->add_option("--out", prepare.output, "Packing file")->required();
+  prepare_app->add_option("--sample", prepare.sample,
+                          "Ensemble sample K: the packing of seed system.seed + K (default 0)");
+  prepare_app->add_option("--threads", prepare.threads, "OpenMP threads")
+      ->check(CLI::Range(1, 4096));
+  prepare_app->add_flag("--quiet", prepare.quiet, "No message on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -141,6 +158,7 @@ int main(int argc, char** argv) {
     }
     if (plot_app->parsed()) return granrheo::cli::plot_command(plot);
     if (export_app->parsed()) return granrheo::cli::export_lammps_command(export_lammps);
+    if (prepare_app->parsed()) return granrheo::cli::prepare_command(prepare);
   } catch (const granrheo::io::ConfigError& error) {
     std::fprintf(stderr, "granrheo: error: %s\n", one_line(error.what()).c_str());
     return 2;

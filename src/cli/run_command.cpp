@@ -13,12 +13,14 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <variant>
 
 #include "cli/setup.hpp"
 #include "cli/signals.hpp"
 #include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "io/durable_file.hpp"
+#include "io/packing_file.hpp"
 #include "io/rheology_report.hpp"
 #include "io/run_directory.hpp"
 #include "io/summary.hpp"
@@ -247,9 +249,23 @@ protocol::RunDuties<D> sample_duties(int k, io::RunDirectory& directory,
   return duties;
 }
 
+// The grains of system.packing, read and checked before anything is written, and how long
+// reading them took (the sample's preparation time).
+struct GivenPacking {
+  std::variant<std::monostate, io::LoadedPacking<2>, io::LoadedPacking<3>> grains;
+  double read_s = 0.0;
+};
+
 template <int D>
-int run_dimension(const io::Config& config, const RunOptions& options,
-                  io::RunDirectory& directory) {
+void load_given_packing(const io::Config& config, GivenPacking& given) {
+  const auto start = std::chrono::steady_clock::now();
+  given.grains = io::load_packing<D>(config);
+  given.read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+template <int D>
+int run_dimension(const io::Config& config, const RunOptions& options, io::RunDirectory& directory,
+                  GivenPacking& given) {
   namespace fs = std::filesystem;
   const fs::path dir = directory.dir();
   const bool chatty = !options.quiet && isatty(fileno(stderr));
@@ -279,11 +295,22 @@ int run_dimension(const io::Config& config, const RunOptions& options,
       }
     }
   }
-  say(
-      fmt::format("granrheo: {} sample{} of {} grains in {}D at phi = {} (seed {}), {} = {} steps "
-                  "-> {}",
-                  samples, samples > 1 ? "s" : "", config.system.n, D, config.system.phi,
-                  config.system.seed, describe_protocol(config), steps, dir.string()));
+  // A resumed run needs the packing file only when it starts again from step 0.
+  if (!config.system.packing.empty() && !directory.any_resumed() &&
+      std::holds_alternative<std::monostate>(given.grains)) {
+    try {
+      load_given_packing<D>(config, given);
+    } catch (const io::PackingError& problem) {
+      fmt::print(stderr, "granrheo: error: {}; nothing was changed\n", problem.what());
+      return 2;
+    }
+  }
+  const std::string origin = config.system.packing.empty()
+                                 ? fmt::format("seed {}", config.system.seed)
+                                 : fmt::format("packing {}", config.system.packing);
+  say(fmt::format("granrheo: {} sample{} of {} grains in {}D at phi = {} ({}), {} = {} steps -> {}",
+                  samples, samples > 1 ? "s" : "", config.system.n, D, config.system.phi, origin,
+                  describe_protocol(config), steps, dir.string()));
   if (options.resume_dir) {
     say(directory.any_resumed()
             ? fmt::format("granrheo: resuming from step {}{}",
@@ -297,13 +324,30 @@ int run_dimension(const io::Config& config, const RunOptions& options,
   protocol::SampleHooks<D> hooks;
   hooks.stop = &stop_signal();
   hooks.resume = [&](int k) { return directory.take_resume_point<D>(k); };
-  hooks.prepared = [&](int k, const protocol::SampleResult& prepared) {
+  bool sheared_given = false;  // this invocation starts from the file, not from a checkpoint
+  hooks.packing = [&](int) -> std::optional<protocol::Packing<D>> {
+    auto* loaded = std::get_if<io::LoadedPacking<D>>(&given.grains);
+    if (loaded == nullptr) return std::nullopt;
+    sheared_given = true;
+    return std::move(loaded->packing);
+  };
+  hooks.prepared = [&](int k, const protocol::SampleResult& sample) {
+    protocol::SampleResult prepared = sample;
+    if (sheared_given) prepared.preparation_s += given.read_s;
     directory.record_preparation(k, prepared);
     if (k == 0 && prepared.rows.empty() && directory.checkpoint_step(0) < 0) {
-      say(fmt::format("granrheo: FIRE {} after {} iterations, residual force {:.2e}, {:.1f} s",
+      const std::string fire =
+          fmt::format("FIRE {} after {} iterations, residual force {:.2e}",
                       prepared.relaxation.converged ? "converged" : "stopped",
-                      prepared.relaxation.iterations, prepared.relaxation.max_force,
-                      prepared.preparation_s));
+                      prepared.relaxation.iterations, prepared.relaxation.max_force);
+      if (config.system.packing.empty()) {
+        say(fmt::format("granrheo: {}, {:.1f} s", fire, prepared.preparation_s));
+      } else {
+        say(fmt::format("granrheo: read {} in {:.1f} s ({})", config.system.packing,
+                        prepared.preparation_s,
+                        prepared.has_relaxation ? "prepared with " + fire
+                                                : "a LAMMPS data file: no FIRE result"));
+      }
     }
   };
   hooks.duties = [&](int k) {
@@ -379,7 +423,9 @@ int run_dimension(const io::Config& config, const RunOptions& options,
     sample.status = result.error.empty() ? "completed" : "failed";
     sample.error = result.error;
     sample.preparation = result.relaxation;
-    sample.preparation_s = result.preparation_s;
+    sample.preparation_s = result.preparation_s + (sheared_given ? given.read_s : 0.0);
+    sample.packing = config.system.packing;
+    sample.has_relaxation = result.has_relaxation;
     sample.steps = result.stats.steps;
     sample.wall_time_s = result.stats.wall_time_s;
     sample.neighbor_builds = result.stats.neighbor_builds;
@@ -455,9 +501,18 @@ int run_command(const RunOptions& options) {
   install_stop_handlers();
   io::Config config;
   std::unique_ptr<io::RunDirectory> directory;
+  GivenPacking given;
   try {
     config = resolve_config(options);
     check_system_size(config);
+    // A resume reads the file only if it has no checkpoint to start from (run_dimension).
+    if (!options.resume_dir && !config.system.packing.empty()) {
+      if (config.system.dimension == 2) {
+        load_given_packing<2>(config, given);
+      } else {
+        load_given_packing<3>(config, given);
+      }
+    }
     set_threads(config, options.threads);
     if (config.output.every == 0) {
       config.output.every = protocol::auto_output_every(shear_run(config));
@@ -481,13 +536,16 @@ int run_command(const RunOptions& options) {
   } catch (const io::ConfigError& error) {
     fmt::print(stderr, "granrheo: error: {}\n", error.what());
     return 2;
+  } catch (const io::PackingError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
   } catch (const io::OutputError& error) {
     fmt::print(stderr, "granrheo: error: output.dir: {}\n", error.what());
     return 2;
   }
   try {
-    return config.system.dimension == 2 ? run_dimension<2>(config, options, *directory)
-                                        : run_dimension<3>(config, options, *directory);
+    return config.system.dimension == 2 ? run_dimension<2>(config, options, *directory, given)
+                                        : run_dimension<3>(config, options, *directory, given);
   } catch (const std::exception& failure) {
     fmt::print(stderr, "granrheo: error: {}\n", failure.what());
     return 1;

@@ -21,3 +21,8 @@ add_dependencies(test_cli_protocols granrheo)
 granrheo_add_test(test_cli_flow_fit unit SOURCES flow_fit_test.cpp)
 target_compile_definitions(test_cli_flow_fit PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
 add_dependencies(test_cli_flow_fit granrheo)
+
+granrheo_add_test(test_cli_prepare unit SOURCES prepare_cli_test.cpp)
+target_compile_definitions(test_cli_prepare PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
+target_link_libraries(test_cli_prepare PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_prepare granrheo)

@@ -1,0 +1,34 @@
+// `granrheo prepare`: prepares, with FIRE, the packing that `granrheo run` would shear for a
+// config and writes it as a packing file (io/packing_file.hpp), which `system.packing = FILE`
+// then shears without preparing it again, to the same bits.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+#include "protocol/fire.hpp"
+
+namespace granrheo::cli {
+
+struct PrepareOptions {
+  std::optional<std::string> config_path;
+  std::vector<std::string> overrides;  // "section.key=value"
+  std::string output;                  // the packing file (required)
+  int sample = 0;                      // ensemble sample: the packing of seed system.seed + sample
+  int threads = 0;                     // 0: OpenMP's default (the packing is the same for any)
+  bool quiet = false;
+};
+
+// Exit codes: 0 success, 1 the preparation or the write failed, 2 bad input.
+int prepare_command(const PrepareOptions& options);
+
+// Prepares the packing of a validated config (ensemble sample `sample`, with FIRE; a
+// system.packing in the config is not read) and writes it atomically to `file`. Throws
+// std::invalid_argument when the config cannot make a packing, io::OutputError when the file
+// cannot be written, std::runtime_error when FIRE was stopped. Returns the FIRE result.
+protocol::FireResult write_prepared_packing(const io::Config& config, const std::string& file,
+                                            int sample = 0);
+
+}  // namespace granrheo::cli
