@@ -11,10 +11,12 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <numeric>
 
 #include "cli/child_process.hpp"
+#include "cli/prepare_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/setup.hpp"
 #include "cli/signals.hpp"
@@ -113,6 +115,38 @@ double point_cost(const sweep::Point& point) {
   }
 }
 
+// The packing a point shears is decided by these keys alone; points that share them (the same
+// system and seed, any protocol) share one prepared packing.
+std::string packing_name(const io::Config& config) {
+  io::Config keys;
+  keys.system = config.system;
+  keys.contact = config.contact;
+  keys.neighbor = config.neighbor;
+  keys.preparation = config.preparation;
+  const std::uint64_t hash = io::fnv1a(io::to_toml(keys));
+  return fmt::format("{}d_n{}_phi{}_seed{}_{:016x}.packing", config.system.dimension,
+                     config.system.n, config.system.phi, config.system.seed, hash);
+}
+
+// DIR/packings/NAME: prepared by the first point that needs it, under a lock, while the other
+// points that need it wait; returns its absolute path.
+std::string shared_packing(const SweepContext& context, const io::Config& config,
+                           const std::function<void(const std::string&)>& say) {
+  const fs::path dir = context.dir / "packings";
+  fs::create_directories(dir);
+  const fs::path file = fs::absolute(dir / packing_name(config));
+  const WaitedLock lock(file.string() + ".lock");
+  if (!fs::exists(file)) {
+    const auto start = std::chrono::steady_clock::now();
+    const protocol::FireResult fire = write_prepared_packing(config, file.string());
+    say(fmt::format(
+        "prepared {} (FIRE: {} iterations, residual force {:.2e}, {:.1f} s)",
+        file.filename().string(), fire.iterations, fire.max_force,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+  }
+  return file.string();
+}
+
 // `--point I`: the point in this process, as `granrheo run --resume DIR/points/NAME`, which
 // starts from step 0 when the point has no checkpoint yet and continues it otherwise.
 int run_point(const SweepContext& context, int index) {
@@ -131,7 +165,15 @@ int run_point(const SweepContext& context, int index) {
     return code;
   };
   if (!point.invalid.empty()) return fail(2, point.invalid);
-  const io::Config config = point_config(point);
+  omp_set_num_threads(context.threads);
+  io::Config config = point_config(point);
+  if (config.system.packing.empty() && config.ensemble.samples == 1) {
+    try {
+      config.system.packing = shared_packing(context, config, say);
+    } catch (const std::exception& error) {
+      return fail(1, fmt::format("preparing the packing: {}", error.what()));
+    }
+  }
   const fs::path run_dir = sweep::point_path(context.dir, point.name);
   const std::string config_text = io::to_toml(config);
   try {
@@ -219,8 +261,7 @@ std::vector<std::string> point_command(const SweepContext& context, int index) {
           "--point",
           std::to_string(index),
           "--threads",
-          std::to_string(context.threads),
-          "--quiet"};
+          std::to_string(context.threads)};
 }
 
 pid_t start_point(const SweepContext& context, int index) {
@@ -238,10 +279,10 @@ void finish_point(const SweepContext& context, int index, const ExitStatus& stat
       recorded.reason.rfind(kUnexplainedFailure, 0) != 0) {
     return;
   }
-  const std::string logged = sweep::last_error_line(sweep::log_path(context.dir, point.name));
-  const std::string reason =
-      status.exited ? (logged.empty() ? status.describe() : logged)
-                    : status.describe() + (logged.empty() ? "" : "; last logged: " + logged);
+  // A killed process wrote no error of its own: the signal is the reason.
+  const std::string logged =
+      status.exited ? sweep::last_error_line(sweep::log_path(context.dir, point.name)) : "";
+  const std::string reason = logged.empty() ? status.describe() : logged;
   sweep::record_failure(context.dir, point.name, status.exit_code(), reason);
 }
 

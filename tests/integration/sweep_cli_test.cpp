@@ -122,12 +122,25 @@ TEST(SweepCli, TwoJobsAndPointsRunAloneGiveTheSameBits) {
   EXPECT_EQ(read_file(pooled / "summary.csv"), read_file(alone / "summary.csv"));
   EXPECT_EQ(physics_of_table(pooled / "sweep.csv"), physics_of_table(alone / "sweep.csv"));
 
-  // A point is an ordinary run: its config.toml run by hand gives the same bits.
+  // Points of one seed share one packing, prepared once: 2 packings for 4 points.
+  int packings = 0;
+  for (const auto& entry : fs::directory_iterator(pooled / "packings")) {
+    packings += entry.path().extension() == ".packing";
+  }
+  EXPECT_EQ(packings, 2);
+  const std::string summary = read_file(pooled / "points" / names[0] / "summary.json");
+  EXPECT_NE(summary.find("\"packing\": \"" + fs::absolute(pooled).string() + "/packings/"),
+            std::string::npos)
+      << summary;
+
+  // A point is an ordinary run: its config.toml run by hand, preparing its own packing with
+  // FIRE, gives the same bits.
   const fs::path by_hand = scratch("granrheo_sweep_cli", "by_hand");
   const CliResult run =
       granrheo("run --quiet " + (pooled / "points" / names[0] / "config.toml").string() +
-               " --out " + by_hand.string());
+               " --set 'system.packing=\"\"' --out " + by_hand.string());
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(read_file(by_hand / "summary.json").find("\"packing\""), std::string::npos);
   expect_same_runs(pooled / "points" / names[0], by_hand);
 
   // Run again, the sweep finds every point done and changes nothing.
