@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/timeseries_reader.hpp"
+#include "sweep/results.hpp"
 
 extern char** environ;
 
@@ -23,6 +24,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kPython = "/usr/bin/python3";
 constexpr const char* kScript = "plot_runs.py";
+constexpr const char* kSweepScript = "plot_sweep.py";
 
 }  // namespace
 
@@ -35,24 +37,24 @@ std::string default_figure(const std::string& protocol) {
 
 namespace {
 
-std::vector<fs::path> script_candidates() {
+std::vector<fs::path> script_candidates(const char* script) {
   std::vector<fs::path> candidates;
   if (const char* dir = std::getenv("GRANRHEO_SCRIPTS"); dir != nullptr && *dir != '\0') {
-    candidates.push_back(fs::path(dir) / kScript);
+    candidates.push_back(fs::path(dir) / script);
   }
   std::error_code error;
   const fs::path exe = fs::read_symlink("/proc/self/exe", error);
   if (!error) {
     const fs::path exe_dir = exe.parent_path();
-    candidates.push_back(exe_dir / "../../../scripts" / kScript);     // build/src/cli/granrheo
-    candidates.push_back(exe_dir / "../../../../scripts" / kScript);  // build/<preset>/src/cli
+    candidates.push_back(exe_dir / "../../../scripts" / script);     // build/src/cli/granrheo
+    candidates.push_back(exe_dir / "../../../../scripts" / script);  // build/<preset>/src/cli
   }
-  candidates.push_back(fs::path(GRANRHEO_SOURCE_DIR) / "scripts" / kScript);
+  candidates.push_back(fs::path(GRANRHEO_SOURCE_DIR) / "scripts" / script);
   return candidates;
 }
 
-std::optional<fs::path> find_script() {
-  for (const fs::path& candidate : script_candidates()) {
+std::optional<fs::path> find_script(const char* script) {
+  for (const fs::path& candidate : script_candidates(script)) {
     std::error_code error;
     if (fs::is_regular_file(candidate, error)) return fs::weakly_canonical(candidate, error);
   }
@@ -75,9 +77,64 @@ int run_process(const std::vector<std::string>& args, int& spawn_error) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Runs /usr/bin/python3 SCRIPT ARGS; returns 0, 2 (the script's bad input, its own one-line
+// error) or 1 (any other failure, said in one line).
+int run_script(const char* name, const std::vector<std::string>& script_args) {
+  const std::optional<fs::path> script = find_script(name);
+  if (!script) {
+    std::string searched;
+    for (const fs::path& candidate : script_candidates(name)) {
+      searched += (searched.empty() ? "" : ", ") + candidate.lexically_normal().string();
+    }
+    fmt::print(stderr, "granrheo: error: cannot find {} (looked in {}; set GRANRHEO_SCRIPTS)\n",
+               name, searched);
+    return 1;
+  }
+  std::vector<std::string> args{kPython, script->string()};
+  args.insert(args.end(), script_args.begin(), script_args.end());
+  int spawn_error = 0;
+  const int status = run_process(args, spawn_error);
+  if (status < 0) {
+    fmt::print(stderr, "granrheo: error: cannot run {}: {}\n", kPython,
+               std::strerror(spawn_error != 0 ? spawn_error : errno));
+    return 1;
+  }
+  if (status != 0) return status == 2 ? 2 : 1;
+  return 0;
+}
+
+// A sweep directory: its tables are collected afresh, then each result is drawn against each
+// axis (scripts/plot_sweep.py), which prints the files it wrote.
+int plot_sweep(const PlotOptions& options) {
+  const fs::path dir = options.run_dirs.front();
+  try {
+    sweep::collect(dir);
+  } catch (const std::exception& failure) {
+    fmt::print(stderr, "granrheo: error: {}\n", failure.what());
+    return 2;
+  }
+  const fs::path png = options.output ? fs::path(*options.output) : dir / "sweep.png";
+  if (png.extension() != ".png") {
+    fmt::print(stderr,
+               "granrheo: error: --out: expected a file name ending in .png (the PDF goes next "
+               "to it), got '{}'\n",
+               png.string());
+    return 2;
+  }
+  std::vector<std::string> args{"--out=" + png.string()};
+  if (options.title) args.push_back("--title=" + *options.title);
+  args.emplace_back("--");
+  args.push_back(dir.string());
+  return run_script(kSweepScript, args);
+}
+
 }  // namespace
 
 int plot_command(const PlotOptions& options) {
+  if (options.run_dirs.size() == 1 &&
+      fs::exists(fs::path(options.run_dirs.front()) / "sweep.json")) {
+    return plot_sweep(options);
+  }
   fs::path png;
   try {
     // The C++ reader checks the runs first, so that bad input gets the same one-line errors (with
@@ -105,35 +162,17 @@ int plot_command(const PlotOptions& options) {
     fmt::print(stderr, "granrheo: error: {}\n", error.what());
     return 2;
   }
-  const std::optional<fs::path> script = find_script();
-  if (!script) {
-    std::string searched;
-    for (const fs::path& candidate : script_candidates()) {
-      searched += (searched.empty() ? "" : ", ") + candidate.lexically_normal().string();
-    }
-    fmt::print(stderr, "granrheo: error: cannot find {} (looked in {}; set GRANRHEO_SCRIPTS)\n",
-               kScript, searched);
-    return 1;
-  }
   std::error_code error;
   if (png.has_parent_path()) fs::create_directories(png.parent_path(), error);
 
   // "--opt=value" and "--" before the directories, so that a title or a path starting with '-'
   // is not taken for an option by argparse.
-  std::vector<std::string> args{kPython, script->string(), "--out=" + png.string(), "--quiet"};
+  std::vector<std::string> args{"--out=" + png.string(), "--quiet"};
   if (options.title) args.push_back("--title=" + *options.title);
   if (options.all) args.emplace_back("--all");
   args.emplace_back("--");
   args.insert(args.end(), options.run_dirs.begin(), options.run_dirs.end());
-  int spawn_error = 0;
-  const int status = run_process(args, spawn_error);
-  if (status < 0) {
-    fmt::print(stderr, "granrheo: error: cannot run {}: {}\n", kPython,
-               std::strerror(spawn_error != 0 ? spawn_error : errno));
-    return 1;
-  }
-  // The script exits 2 for bad input (its own one-line error), anything else is a failure.
-  if (status != 0) return status == 2 ? 2 : 1;
+  if (const int status = run_script(kScript, args); status != 0) return status;
   fmt::print("{}\n", png.string());
   return 0;
 }
