@@ -6,7 +6,8 @@
 
 APT_PACKAGES := build-essential cmake g++ libomp-dev libtomlplusplus-dev libcli11-dev \
                 nlohmann-json3-dev libfmt-dev libeigen3-dev libgtest-dev libgmock-dev \
-                libbenchmark-dev clang-format python3-matplotlib
+                libbenchmark-dev clang-format python3-matplotlib libopenmpi-dev openmpi-bin \
+                snakemake slurm-wlm munge
 # Only `make fuzz` needs these (clang's libFuzzer runtime is libclang_rt.fuzzer-x86_64.a).
 FUZZ_APT_PACKAGES := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
