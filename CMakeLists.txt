@@ -10,6 +10,7 @@ option(GRANRHEO_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANRHEO_NATIVE "Optimise for the build machine (-march=native)" ON)
 option(GRANRHEO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GRANRHEO_BUILD_BENCH "Build the Google Benchmark targets" ON)
+option(GRANRHEO_BUILD_INTEGRATION "Build the sweep integration tests (tests/integration)" ON)
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)

@@ -14,4 +14,6 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(physics)
-add_subdirectory(integration)
+if(GRANRHEO_BUILD_INTEGRATION)
+  add_subdirectory(integration)
+endif()
