@@ -17,3 +17,5 @@ target_compile_definitions(test_sweep_cli PRIVATE GRANRHEO_BINARY="$<TARGET_FILE
 add_dependencies(test_sweep_cli granrheo)
 gtest_discover_tests(test_sweep_cli PROPERTIES LABELS integration ENVIRONMENT
                      OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
+
+granrheo_add_script_test(snakemake_test snakemake_test.sh)
