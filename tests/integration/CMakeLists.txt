@@ -19,3 +19,8 @@ gtest_discover_tests(test_sweep_cli PROPERTIES LABELS integration ENVIRONMENT
                      OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
 
 granrheo_add_script_test(snakemake_test snakemake_test.sh)
+# Starts a private one-node Slurm cluster (its own munged, slurmctld and slurmd on free ports),
+# killed when it ends. Serial: the node is this host, and a second cluster beside it would
+# share its cores.
+granrheo_add_script_test(slurm_test slurm_test.sh)
+set_tests_properties(slurm_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
