@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by the engine tests (sourced): the small sweep they all run and the comparison of a
 # sweep directory's tables with those of the local pool.
 

@@ -148,9 +148,10 @@ for _ in $(seq 600); do
   sleep 0.1
 done
 if [[ $state != idle ]]; then
+  why="state ${state:-unknown}"
   reason=$(sinfo -h -n "$node" -o %E 2>/dev/null || true)
-  skip "node $node not idle after 60 s (state '${state:-unknown}'${reason:+, reason '$reason'}):" \
-    "$(last_line "$cluster/log/slurmd.log")"
+  [[ -n $reason && $reason != none ]] && why="$why, reason: $reason"
+  skip "node $node not idle after 60 s ($why); slurmd: $(last_line "$cluster/log/slurmd.log")"
 fi
 
 small_sweep "$scratch/small.toml"
@@ -194,3 +195,28 @@ fi
 "$granrheo" sweep "$scratch/small.toml" --out "$scratch/pool" --jobs 2 --quiet
 same_tables "$scratch/pool" "$scratch/slurm"
 echo "slurm: $n array tasks and the collect job, tables identical to the local pool's"
+
+# examples/snakemake/Snakefile under Snakemake's own Slurm executor (--slurm), as its header
+# describes: every point a batch job. Status checks once a second (the executor's default is
+# one in 30 s). mem_mb below the node's RealMemory; no slurm_account, since this cluster keeps
+# no accounts (the executor then finds none with sacct and submits without -A; it looks the
+# user up in USER). Its state, and the HOME and cache it writes, stay in the scratch dir.
+if ! command -v snakemake >/dev/null; then
+  echo "snakemake --slurm not tried: snakemake is not installed"
+  exit 0
+fi
+mkdir -p "$scratch/smk/home" "$scratch/smk/cache"
+rc=0
+USER=${USER:-$(id -un)} HOME=$scratch/smk/home XDG_CACHE_HOME=$scratch/smk/cache \
+  snakemake -s "$src/examples/snakemake/Snakefile" --directory "$scratch/smk" \
+  --slurm --jobs 4 --max-status-checks-per-second 1 \
+  --default-resources slurm_partition=debug runtime=10 mem_mb=50 \
+  --config sweep="$scratch/small.toml" out="$scratch/snakemake-slurm" granrheo="$granrheo" \
+  >"$scratch/snakemake-slurm.log" 2>&1 || rc=$?
+if [[ $rc -ne 0 ]]; then
+  tail -n 30 "$scratch/snakemake-slurm.log" >&2
+  echo "snakemake --slurm exited $rc" >&2
+  exit 1
+fi
+same_tables "$scratch/pool" "$scratch/snakemake-slurm"
+echo "snakemake --slurm: $n point jobs, tables identical to the local pool's"
