@@ -4,8 +4,9 @@
 # sweep.csv equal but for the timing columns, summary.csv byte for byte.
 #
 # The cluster is private to the test: its own munge key and socket, slurm.conf, state, spool and
-# logs under the scratch dir, on free ports, daemons in the foreground and killed at the end; the
-# host's /etc/munge and /etc/slurm are not touched. It needs Debian's slurm-wlm and munge
+# logs (in a directory under /tmp, linked from the scratch dir; the logs are copied there at the
+# end), on free ports, daemons in the foreground and killed at the end; the host's /etc/munge
+# and /etc/slurm are not touched. It needs Debian's slurm-wlm and munge
 # (slurmctld, slurmd, munged, sbatch, squeue, sinfo) and root: slurmd starts jobs as the
 # submitting user, which only root can. A daemon that cannot start, or a node that never becomes
 # idle, skips the test (77) with the reason.
@@ -31,10 +32,7 @@ export PATH=$PATH:/usr/sbin
 rm -rf "$scratch"
 mkdir -p "$scratch"
 scratch=$(realpath "$scratch")
-cluster=$scratch/cluster
-mkdir -p "$cluster"/{munge,state,spool,log} "$scratch/logs"
-
-munged_pid="" slurmctld_pid="" slurmd_pid=""
+munged_pid="" slurmctld_pid="" slurmd_pid="" cluster=""
 cleanup() {
   # Jobs first, while the controller can still cancel them: a job step left running would
   # outlive slurmd.
@@ -55,8 +53,22 @@ cleanup() {
     kill -9 "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || true
   done
+  # The logs stay in the scratch dir, for a look after a failure.
+  if [[ -n $cluster ]]; then
+    rm -f "$scratch/cluster"
+    cp -r "$cluster/log" "$scratch/cluster-log" 2>/dev/null || true
+    rm -rf "$cluster"
+  fi
 }
 trap cleanup EXIT
+
+# The cluster's files in a short directory under /tmp, linked from the scratch dir: munged and
+# slurmd make Unix sockets there (slurmd one per job step, in its spool dir), and a socket's
+# path holds at most 107 bytes, which a build dir's path can use up.
+cluster=$(mktemp -d /tmp/granrheo-slurm.XXXXXX)
+chmod 755 "$cluster"
+ln -s "$cluster" "$scratch/cluster"
+mkdir -p "$cluster"/{munge,state,spool,log} "$scratch/logs"
 
 # last_line FILE...: the last non-empty line of the first file that has one (why a daemon
 # stopped, usually).
@@ -169,7 +181,15 @@ collect=${collect%%;*}
 
 # Seconds of work on two cores; ten minutes means something is stuck.
 for _ in $(seq 6000); do
-  [[ -z $(squeue -h -j "$array,$collect" 2>/dev/null) ]] && break
+  pending=$(squeue -h -j "$array,$collect" -o %r 2>/dev/null || true)
+  [[ -z $pending ]] && break
+  # Slurm holds a job whose launch failed (slurmstepd could not start): a fault of this host's
+  # cluster, not of the script, and the jobs would wait for ever.
+  if grep -q 'launch failed' <<<"$pending"; then
+    why=$(grep 'fatal' "$cluster/log/slurmd.log" | tail -n 1 || true)
+    [[ -n $why ]] || why=$(grep 'error' "$cluster/log/slurmd.log" | tail -n 1 || true)
+    skip "slurmd could not launch the jobs: ${why:-(no error in slurmd.log)}"
+  fi
   sleep 0.1
 done
 if [[ -n $(squeue -h -j "$array,$collect" 2>/dev/null) ]]; then
@@ -208,14 +228,14 @@ fi
 mkdir -p "$scratch/smk/home" "$scratch/smk/cache"
 rc=0
 USER=${USER:-$(id -un)} HOME=$scratch/smk/home XDG_CACHE_HOME=$scratch/smk/cache \
-  snakemake -s "$src/examples/snakemake/Snakefile" --directory "$scratch/smk" \
+  timeout 600 snakemake -s "$src/examples/snakemake/Snakefile" --directory "$scratch/smk" \
   --slurm --jobs 4 --max-status-checks-per-second 1 \
   --default-resources slurm_partition=debug runtime=10 mem_mb=50 \
   --config sweep="$scratch/small.toml" out="$scratch/snakemake-slurm" granrheo="$granrheo" \
   >"$scratch/snakemake-slurm.log" 2>&1 || rc=$?
 if [[ $rc -ne 0 ]]; then
   tail -n 30 "$scratch/snakemake-slurm.log" >&2
-  echo "snakemake --slurm exited $rc" >&2
+  echo "snakemake --slurm exited $rc (124: still running after 600 s)" >&2
   exit 1
 fi
 same_tables "$scratch/pool" "$scratch/snakemake-slurm"
