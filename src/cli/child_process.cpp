@@ -76,8 +76,8 @@ pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log) 
   }
   if (pid == 0) {
     ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(128 + SIGTERM);  // the parent died before prctl
+    ::prctl(PR_SET_PDEATHSIG, SIGUSR1);
+    if (::getppid() != parent) ::_exit(128 + SIGUSR1);  // the parent died before prctl
     const int null_fd = ::open("/dev/null", O_RDONLY);
     if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
     ::dup2(log_fd, STDOUT_FILENO);
@@ -85,6 +85,7 @@ pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log) 
     // The parent's handlers do not survive exec, but an ignored signal would.
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
+    ::signal(SIGUSR1, SIG_DFL);
     ::execv(args[0], args.data());
     ::_exit(127);
   }

@@ -21,8 +21,8 @@ struct ExitStatus {
 
 // Starts `argv` (argv[0] the executable's path) with stdin from /dev/null and stdout and stderr
 // appended to `log`. The child gets its own process group, so that a terminal's Ctrl-C reaches
-// only the parent, which forwards one SIGTERM (a run stops at a second signal without its
-// checkpoint); and it gets SIGTERM when the parent dies. Throws std::runtime_error when the
+// only the parent, which forwards the stop (SIGUSR1: cli/signals.hpp); and it gets SIGUSR1 when
+// the parent dies. Throws std::runtime_error when the
 // process cannot be created.
 pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log);
 

@@ -44,11 +44,18 @@ std::optional<int> run_mpi_farm(const SweepContext&, int) {
 
 namespace {
 
-// Messages: a request for work carries the outcome of the rank's last point in that slot
-// {index or -1, exited, code}; the answer is a point index, or -1: no more work.
+// Messages. A rank asks for work per free slot, with the outcome of the slot's last point
+// {index or -1, exited, code, flags}; flags: kClosing (the rank is stopping: answer -1 and
+// close the slot), kUnstarted (the index comes back unrun, to be handed out again). The answer
+// is a point index, or -1: no more work for that slot. Rank 0 tells every rank to stop with one
+// kStopTag message when it is asked to stop itself.
 constexpr int kRequestTag = 1;
 constexpr int kAssignTag = 2;
+constexpr int kStopTag = 3;
 constexpr int kNoPoint = -1;
+constexpr int kClosing = 1;
+constexpr int kUnstarted = 2;
+using Request = std::array<int, 4>;
 
 // Waits for a non-blocking operation without spinning a core (the points need them), and
 // without missing a stop signal.
@@ -61,22 +68,26 @@ void wait_quietly(MPI_Request& request) {
   }
 }
 
-struct Slot {
-  pid_t pid = -1;
-  int index = kNoPoint;
-};
-
-// The points a rank runs at once, each a child process; forwards one SIGTERM per child when the
-// rank is asked to stop.
+// The points a rank runs at once, each a child process; passes the stop on once per child when
+// the rank is asked to stop.
 class LocalSlots {
  public:
   LocalSlots(const SweepContext& context, int slots) : context_(context), slots_(slots) {}
   int free() const { return slots_ - static_cast<int>(running_.size()); }
   bool empty() const { return running_.empty(); }
-  void start(int index) { running_.emplace(start_point(context_, index), index); }
+  // False when the process could not be started (said on stderr).
+  bool start(int index) {
+    try {
+      running_.emplace(start_point(context_, index), index);
+      return true;
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "granrheo: error: point {}: {}\n", index, error.what());
+      return false;
+    }
+  }
   void forward_stop() {
     if (forwarded_) return;
-    for (const auto& [pid, index] : running_) ::kill(pid, SIGTERM);
+    for (const auto& [pid, index] : running_) ::kill(pid, kForwardedStop);
     forwarded_ = true;
   }
   // The points that ended since the last call, their outcome recorded.
@@ -115,20 +126,30 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
   std::deque<int> queue(order.begin(), order.end());
   LocalSlots local(context, jobs);
   int remote_slots_open = (size - 1) * jobs;  // slots that will ask again
-  int request[3];
+  bool told_to_stop = false;
+  std::vector<MPI_Request> stop_messages;
+  int stop_payload = 0;
+  Request request{};
   MPI_Request pending_request;
-  MPI_Irecv(request, 3, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &pending_request);
+  MPI_Irecv(request.data(), 4, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD,
+            &pending_request);
   while (!queue.empty() || !local.empty() || remote_slots_open > 0) {
     const bool stopping = stop_signal().load() != 0;
-    if (stopping) {
+    if (stopping && !told_to_stop) {
       queue.clear();
       local.forward_stop();
+      for (int rank = 1; rank < size; ++rank) {
+        stop_messages.emplace_back();
+        MPI_Isend(&stop_payload, 1, MPI_INT, rank, kStopTag, MPI_COMM_WORLD, &stop_messages.back());
+      }
+      told_to_stop = true;
     }
     bool any = false;
     while (!queue.empty() && local.free() > 0) {
-      local.start(queue.front());
-      progress.started(queue.front());
+      const int index = queue.front();
       queue.pop_front();
+      progress.started(index);
+      if (!local.start(index)) progress.finished(index, ExitStatus{true, 1}, false);
       any = true;
     }
     for (const auto& [index, status] : local.reap(stopping)) {
@@ -139,11 +160,18 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
     MPI_Status from;
     MPI_Test(&pending_request, &arrived, &from);
     if (arrived) {
+      const bool closing = (request[3] & kClosing) != 0;
       if (request[0] != kNoPoint) {
-        progress.finished(request[0], ExitStatus{request[1] != 0, request[2]}, stopping);
+        if ((request[3] & kUnstarted) != 0) {
+          progress.returned(request[0]);
+          if (!stopping) queue.push_front(request[0]);
+        } else {
+          progress.finished(request[0], ExitStatus{request[1] != 0, request[2]},
+                            stopping || closing);
+        }
       }
       int answer = kNoPoint;
-      if (!queue.empty()) {
+      if (!closing && !stopping && !queue.empty()) {
         answer = queue.front();
         queue.pop_front();
         progress.started(answer);
@@ -151,33 +179,46 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
         --remote_slots_open;
       }
       MPI_Send(&answer, 1, MPI_INT, from.MPI_SOURCE, kAssignTag, MPI_COMM_WORLD);
-      MPI_Irecv(request, 3, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &pending_request);
+      MPI_Irecv(request.data(), 4, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD,
+                &pending_request);
       any = true;
     }
     if (!any) nap(0.02);
   }
   MPI_Cancel(&pending_request);
   MPI_Request_free(&pending_request);
+  for (MPI_Request& message : stop_messages) wait_quietly(message);
   return finish_sweep(context, stop_signal().load());
 }
 
 void worker(const SweepContext& context, int jobs) {
   LocalSlots local(context, jobs);
-  // Per slot: the outcome to report with its next request; a slot told "no more" closes.
-  std::vector<std::array<int, 3> > report(static_cast<std::size_t>(jobs), {kNoPoint, 1, 0});
+  // Per slot: what to report with its next request.
+  std::vector<Request> report(static_cast<std::size_t>(jobs), Request{kNoPoint, 1, 0, 0});
   int open = jobs;
   std::deque<int> idle;
   for (int s = 0; s < jobs; ++s) idle.push_back(s);
   std::map<int, int> slot_of;  // point index -> slot
+  bool told_to_stop = false;
   while (open > 0 || !local.empty()) {
-    const bool stopping = stop_signal().load() != 0;
+    if (!told_to_stop) {
+      int waiting = 0;
+      MPI_Iprobe(0, kStopTag, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
+      if (waiting) {
+        int payload = 0;
+        MPI_Recv(&payload, 1, MPI_INT, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        told_to_stop = true;
+      }
+    }
+    const bool stopping = told_to_stop || stop_signal().load() != 0;
     if (stopping) local.forward_stop();
     while (!idle.empty()) {
       const int s = idle.front();
       idle.pop_front();
-      auto& message = report[static_cast<std::size_t>(s)];
+      Request message = report[static_cast<std::size_t>(s)];
+      if (stopping) message[3] |= kClosing;
       MPI_Request send;
-      MPI_Isend(message.data(), 3, MPI_INT, 0, kRequestTag, MPI_COMM_WORLD, &send);
+      MPI_Isend(message.data(), 4, MPI_INT, 0, kRequestTag, MPI_COMM_WORLD, &send);
       wait_quietly(send);
       int answer = kNoPoint;
       MPI_Request receive;
@@ -187,21 +228,25 @@ void worker(const SweepContext& context, int jobs) {
         --open;
         continue;
       }
-      if (stop_signal().load() != 0) {
-        // A stop that arrived meanwhile: the point is left for the next run of the sweep, and
-        // reported back unstarted with the slot's next request (rank 0 counts it as running).
-        report[static_cast<std::size_t>(s)] = {answer, 1, 128 + SIGTERM};
+      if (told_to_stop || stop_signal().load() != 0) {
+        // A stop that arrived meanwhile: the point goes back unrun with the slot's next request,
+        // which also closes the slot.
+        report[static_cast<std::size_t>(s)] = {answer, 1, 0, kUnstarted};
+        idle.push_back(s);
+        break;
+      }
+      if (!local.start(answer)) {
+        report[static_cast<std::size_t>(s)] = {answer, 1, 1, 0};
         idle.push_back(s);
         break;
       }
       slot_of[answer] = s;
-      local.start(answer);
     }
     bool any = false;
     for (const auto& [index, status] : local.reap(stopping)) {
       const int s = slot_of[index];
       slot_of.erase(index);
-      report[static_cast<std::size_t>(s)] = {index, status.exited ? 1 : 0, status.code};
+      report[static_cast<std::size_t>(s)] = {index, status.exited ? 1 : 0, status.code, 0};
       idle.push_back(s);
       any = true;
     }
@@ -244,14 +289,14 @@ std::optional<int> run_mpi_farm(const SweepContext& context, int jobs_per_rank) 
       worker(context, jobs);
     }
   }
-  // Every rank leaves with rank 0's exit code, after a barrier that does not spin.
+  // After a barrier that does not spin, rank 0 leaves with the sweep's exit code and the other
+  // ranks with 0, so that mpirun's exit code is rank 0's (a refused lock: 2 from every rank).
   MPI_Request barrier;
   MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
   wait_quietly(barrier);
-  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
   if (lock_fd >= 0) ::close(lock_fd);
   MPI_Finalize();
-  return code;
+  return rank == 0 || !locked ? code : 0;
 }
 
 #endif

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "cli/sweep_farm.hpp"
 #include "io/timeseries_reader.hpp"
-#include "sweep/results.hpp"
 
 extern char** environ;
 
@@ -108,7 +108,7 @@ int run_script(const char* name, const std::vector<std::string>& script_args) {
 int plot_sweep(const PlotOptions& options) {
   const fs::path dir = options.run_dirs.front();
   try {
-    sweep::collect(dir);
+    collect_tables(dir);
   } catch (const std::exception& failure) {
     fmt::print(stderr, "granrheo: error: {}\n", failure.what());
     return 2;

@@ -18,8 +18,9 @@ namespace {
 
 template <int D>
 protocol::FireResult prepare_and_write(const io::Config& config, const std::string& file,
-                                       int sample) {
-  const protocol::PackingSpec spec = packing_spec(config, sample);
+                                       int sample, const std::atomic<int>* stop) {
+  protocol::PackingSpec spec = packing_spec(config, sample);
+  spec.fire.stop = stop;
   const protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
   if (packing.relaxation.interrupted) {
     throw std::runtime_error("the preparation was stopped: nothing written");
@@ -31,9 +32,9 @@ protocol::FireResult prepare_and_write(const io::Config& config, const std::stri
 }  // namespace
 
 protocol::FireResult write_prepared_packing(const io::Config& config, const std::string& file,
-                                            int sample) {
-  return config.system.dimension == 2 ? prepare_and_write<2>(config, file, sample)
-                                      : prepare_and_write<3>(config, file, sample);
+                                            int sample, const std::atomic<int>* stop) {
+  return config.system.dimension == 2 ? prepare_and_write<2>(config, file, sample, stop)
+                                      : prepare_and_write<3>(config, file, sample, stop);
 }
 
 int prepare_command(const PrepareOptions& options) {

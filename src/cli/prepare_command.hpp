@@ -3,6 +3,7 @@
 // then shears without preparing it again, to the same bits.
 #pragma once
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,8 +28,9 @@ int prepare_command(const PrepareOptions& options);
 // Prepares the packing of a validated config (ensemble sample `sample`, with FIRE; a
 // system.packing in the config is not read) and writes it atomically to `file`. Throws
 // std::invalid_argument when the config cannot make a packing, io::OutputError when the file
-// cannot be written, std::runtime_error when FIRE was stopped. Returns the FIRE result.
+// cannot be written, std::runtime_error when FIRE was stopped (by `stop` becoming non-zero, as
+// the run's signal flag does). Returns the FIRE result.
 protocol::FireResult write_prepared_packing(const io::Config& config, const std::string& file,
-                                            int sample = 0);
+                                            int sample = 0, const std::atomic<int>* stop = nullptr);
 
 }  // namespace granrheo::cli

@@ -1,6 +1,8 @@
 // SIGINT and SIGTERM as a request to stop: the handler only records the signal (an atomic
 // store, async-signal-safe); the run loop looks at the flag once per step, finishes the step,
-// writes a checkpoint and returns. A second signal of either kind ends the process at once.
+// writes a checkpoint and returns. A second SIGINT or SIGTERM ends the process at once. SIGUSR1
+// asks the same stop but never ends the process: the sweep forwards it to its points, which a
+// scheduler may also have signalled itself.
 #pragma once
 
 #include <atomic>
@@ -14,7 +16,8 @@ void install_stop_handlers();
 // 0, or the number of the first signal received.
 const std::atomic<int>& stop_signal();
 
-// The exit code of a run stopped by `signal`: 128 + signal (130 for SIGINT, 143 for SIGTERM).
+// The exit code of a run stopped by `signal`: 128 + signal (130 for SIGINT, 143 for SIGTERM,
+// 138 for SIGUSR1).
 int stop_exit_code(int signal);
 
 // "SIGINT", "SIGTERM", or "a signal".

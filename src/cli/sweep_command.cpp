@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -22,6 +23,7 @@
 #include "cli/signals.hpp"
 #include "cli/sweep_farm.hpp"
 #include "io/durable_file.hpp"
+#include "io/run_directory.hpp"
 #include "protocol/run_driver.hpp"
 #include "sweep/results.hpp"
 #include "sweep/sweep_file.hpp"
@@ -32,22 +34,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A stop signal arrived while a point waited for a lock or prepared its packing.
+struct StopRequested {};
+
 // An exclusive flock on `path`, waited for, held until destroyed: the few files that several
-// point processes may create at once (the sweep's description, a shared packing).
+// point processes may create at once (the sweep's description and tables, a shared packing). The
+// wait polls, so that a stop signal ends it (`stoppable`: by throwing StopRequested).
 class WaitedLock {
  public:
-  explicit WaitedLock(const fs::path& path)
+  explicit WaitedLock(const fs::path& path, bool stoppable = true)
       : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
     if (fd_ < 0) {
       throw io::OutputError(
           fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
     }
-    while (::flock(fd_, LOCK_EX) != 0) {
-      if (errno != EINTR) {
+    while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (errno != EWOULDBLOCK && errno != EINTR) {
+        const int error = errno;
         ::close(fd_);
         throw io::OutputError(
-            fmt::format("{}: cannot lock: {}", path.string(), std::strerror(errno)));
+            fmt::format("{}: cannot lock: {}", path.string(), std::strerror(error)));
       }
+      if (stoppable && stop_signal().load() != 0) {
+        ::close(fd_);
+        throw StopRequested{};
+      }
+      nap(0.05);
     }
   }
   ~WaitedLock() { ::close(fd_); }
@@ -61,6 +73,16 @@ class WaitedLock {
 // The reason a point's process records when it cannot tell why its run failed.
 constexpr const char* kUnexplainedFailure = "granrheo run ended with exit code";
 
+// Whether another process holds the point's run directory (its run.lock).
+bool running_elsewhere(const fs::path& run_dir) {
+  try {
+    const io::DirectoryLock probe(run_dir);
+    return false;
+  } catch (const io::ConfigError&) {
+    return true;
+  }
+}
+
 std::string default_output_dir(const std::string& sweep_path) {
   return (fs::path("runs") / fs::path(sweep_path).stem()).string();
 }
@@ -73,7 +95,7 @@ void prepare_directory(const SweepContext& context) {
     throw io::ConfigError(fmt::format("--out: cannot create {}: {}",
                                       (context.dir / "logs").string(), error.message()));
   }
-  const WaitedLock lock(context.dir / "sweep.json.lock");
+  const WaitedLock lock(context.dir / "sweep.json.lock", false);
   const std::string description = sweep::describe(context.sweep).dump(2) + "\n";
   const fs::path path = context.dir / "sweep.json";
   if (fs::exists(path)) {
@@ -138,13 +160,22 @@ std::string shared_packing(const SweepContext& context, const io::Config& config
   const WaitedLock lock(file.string() + ".lock");
   if (!fs::exists(file)) {
     const auto start = std::chrono::steady_clock::now();
-    const protocol::FireResult fire = write_prepared_packing(config, file.string());
+    const protocol::FireResult fire =
+        write_prepared_packing(config, file.string(), 0, &stop_signal());
     say(fmt::format(
         "prepared {} (FIRE: {} iterations, residual force {:.2e}, {:.1f} s)",
         file.filename().string(), fire.iterations, fire.max_force,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
   }
   return file.string();
+}
+
+// The config as a point's directory must hold it to be continued: its paths (output.dir and the
+// shared packing, absolute) follow where the sweep directory is reached from, not the physics.
+std::string comparable(io::Config config) {
+  config.output.dir.clear();
+  config.system.packing.clear();
+  return io::to_toml(config);
 }
 
 // `--point I`: the point in this process, as `granrheo run --resume DIR/points/NAME`, which
@@ -161,34 +192,47 @@ int run_point(const SweepContext& context, int index) {
   }
   auto fail = [&](int code, const std::string& reason) {
     fmt::print(stderr, "granrheo: error: {}\n", reason);
-    sweep::record_failure(context.dir, point.name, code, reason);
+    try {
+      sweep::record_failure(context.dir, point.name, code, reason);
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "granrheo: error: cannot record the failure: {}\n", error.what());
+    }
     return code;
+  };
+  auto stopped = [&] {
+    const int signal = stop_signal().load();
+    say(fmt::format("point {} ({}) stopped by {} before its run began", index, point.name,
+                    signal_name(signal)));
+    return stop_exit_code(signal);
   };
   if (!point.invalid.empty()) return fail(2, point.invalid);
   omp_set_num_threads(context.threads);
   io::Config config = point_config(point);
-  if (config.system.packing.empty() && config.ensemble.samples == 1) {
-    try {
-      config.system.packing = shared_packing(context, config, say);
-    } catch (const std::exception& error) {
-      return fail(1, fmt::format("preparing the packing: {}", error.what()));
-    }
-  }
   const fs::path run_dir = sweep::point_path(context.dir, point.name);
-  const std::string config_text = io::to_toml(config);
+  const fs::path config_file = run_dir / "config.toml";
   try {
     fs::create_directories(run_dir);
-    const fs::path config_file = run_dir / "config.toml";
+    if (running_elsewhere(run_dir)) {
+      say(fmt::format("point {} ({}) is running in another process", index, point.name));
+      return kRunningElsewhere;
+    }
     if (fs::exists(config_file)) {
-      if (io::read_whole_file(config_file.string()) != config_text) {
+      // Started before: its config.toml, with the packing path it began with, is kept.
+      if (comparable(io::load_config_file(config_file.string())) != comparable(config)) {
         return fail(2, fmt::format("{} holds a run of another config; remove it to run the point "
                                    "afresh",
                                    run_dir.string()));
       }
     } else {
-      io::write_file_atomically(config_file.string(), config_text);
+      if (config.system.packing.empty() && config.ensemble.samples == 1) {
+        config.system.packing = shared_packing(context, config, say);
+      }
+      io::write_file_atomically(config_file.string(), io::to_toml(config));
     }
+  } catch (const StopRequested&) {
+    return stopped();
   } catch (const std::exception& error) {
+    if (stop_signal().load() != 0) return stopped();  // FIRE of the shared packing, stopped
     return fail(1, error.what());
   }
   sweep::clear_failure(context.dir, point.name);
@@ -201,19 +245,32 @@ int run_point(const SweepContext& context, int index) {
   const int code = run_command(run);
   const int signal = stop_signal().load();
   if (code != 0 && signal == 0) {
+    if (code == 2 && running_elsewhere(run_dir)) return kRunningElsewhere;
     // A failed sample's error is in the run's summary.json; for any other failure only the
     // messages on stderr say why, which the local pool and the MPI farm read from the log.
     const sweep::Outcome after = sweep::point_outcome(context.dir, point.name);
-    sweep::record_failure(
-        context.dir, point.name, code,
-        !after.reason.empty() ? after.reason : fmt::format("{} {}", kUnexplainedFailure, code));
+    return fail(code, !after.reason.empty() ? after.reason
+                                            : fmt::format("{} {}", kUnexplainedFailure, code));
   }
   return code;
 }
 
 void print_list(const SweepContext& context) { fmt::print("{}", points_table(context.sweep)); }
 
+// The sweep's description, if DIR already holds one: another sweep there is refused.
+void check_same_sweep(const SweepContext& context) {
+  const fs::path path = context.dir / "sweep.json";
+  if (fs::exists(path) &&
+      io::read_whole_file(path.string()) != sweep::describe(context.sweep).dump(2) + "\n") {
+    throw io::ConfigError(
+        fmt::format("--out: {} holds another sweep (its sweep.json differs from what {} gives); "
+                    "use another --out, or remove the directory",
+                    context.dir.string(), context.sweep.source));
+  }
+}
+
 int dry_run(const SweepContext& context) {
+  check_same_sweep(context);
   int invalid = 0;
   fmt::print("index,name,status,steps,grains,dir\n");
   for (const sweep::Point& point : context.sweep.points) {
@@ -223,7 +280,9 @@ int dry_run(const SweepContext& context) {
       status = "invalid: " + point.invalid;
       ++invalid;
     } else {
-      steps = static_cast<long long>(protocol::total_steps(shear_run(point.config)));
+      steps = static_cast<long long>(
+          point_cost(point) / static_cast<double>(std::max<std::int64_t>(
+                                  1, point.config.system.n * point.config.ensemble.samples)));
     }
     fmt::print("{},{},{},{},{},{}\n", point.index, sweep::csv_field(point.name),
                sweep::csv_field(status), steps, point.config.system.n,
@@ -266,24 +325,36 @@ std::vector<std::string> point_command(const SweepContext& context, int index) {
 
 pid_t start_point(const SweepContext& context, int index) {
   const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
-  return spawn_child(point_command(context, index),
-                     sweep::log_path(context.dir, point.name).string());
+  const fs::path log = sweep::log_path(context.dir, point.name);
+  {
+    // Each attempt's messages start at a marker, so that a failure's reason is this attempt's.
+    std::ofstream marker(log, std::ios::app);
+    marker << sweep::kAttemptMarker << " point " << index << "\n";
+  }
+  return spawn_child(point_command(context, index), log.string());
 }
 
 void finish_point(const SweepContext& context, int index, const ExitStatus& status) {
   const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
-  if (status.exited && status.code == 0) return;
-  // The point's process recorded what it knew, unless it was killed; the log may say more.
-  const sweep::Outcome recorded = sweep::point_outcome(context.dir, point.name);
-  if (status.exited && recorded.status == sweep::Status::failed &&
-      recorded.reason.rfind(kUnexplainedFailure, 0) != 0) {
-    return;
+  if (status.exited && (status.code == 0 || status.code == kRunningElsewhere)) return;
+  try {
+    // The point's process recorded what it knew, unless it was killed; the log may say more.
+    const sweep::Outcome recorded = sweep::point_outcome(context.dir, point.name);
+    if (status.exited && recorded.status == sweep::Status::failed &&
+        recorded.reason.rfind(kUnexplainedFailure, 0) != 0) {
+      return;
+    }
+    // A killed process wrote no error of its own: the signal is the reason.
+    const std::string logged =
+        status.exited ? sweep::last_error_line(sweep::log_path(context.dir, point.name)) : "";
+    const std::string reason = logged.empty() ? status.describe() : logged;
+    sweep::record_failure(context.dir, point.name, status.exit_code(), reason);
+  } catch (const std::exception& error) {
+    // A full disk must not end the sweep: the other points run on, and the table shows this one
+    // unfinished.
+    fmt::print(stderr, "granrheo: error: point {} ({}) ended with {}, not recorded: {}\n", index,
+               point.name, status.describe(), error.what());
   }
-  // A killed process wrote no error of its own: the signal is the reason.
-  const std::string logged =
-      status.exited ? sweep::last_error_line(sweep::log_path(context.dir, point.name)) : "";
-  const std::string reason = logged.empty() ? status.describe() : logged;
-  sweep::record_failure(context.dir, point.name, status.exit_code(), reason);
 }
 
 SweepProgress::SweepProgress(const SweepContext& context, const std::vector<int>& order)
@@ -297,14 +368,17 @@ SweepProgress::SweepProgress(const SweepContext& context, const std::vector<int>
 
 void SweepProgress::started(int) { ++running_; }
 
+void SweepProgress::returned(int) { --running_; }
+
 void SweepProgress::finished(int index, const ExitStatus& status, bool stopping) {
   --running_;
   const sweep::Point& point = context_.sweep.points[static_cast<std::size_t>(index)];
   const bool ok = status.exited && status.code == 0;
+  const bool elsewhere = status.exited && status.code == kRunningElsewhere;
   if (ok) {
     ++done_;
     finished_cost_ += point_cost(point);
-  } else if (!stopping) {
+  } else if (!stopping && !elsewhere) {
     ++failed_;
   }
   remaining_cost_ -= point_cost(point);
@@ -315,17 +389,32 @@ void SweepProgress::finished(int index, const ExitStatus& status, bool stopping)
   if (finished_cost_ > 0.0 && remaining_cost_ > 0.0) {
     eta = fmt::format(", ETA {:.0f} s", remaining_cost_ * elapsed / finished_cost_);
   }
-  const std::string what =
-      ok ? "done"
-         : (stopping ? "stopped"
-                     : "failed (" + status.describe() + "; " +
-                           sweep::point_outcome(context_.dir, point.name).reason + ")");
+  std::string what = "done";
+  if (elsewhere) {
+    what = "is running in another process";
+  } else if (!ok) {
+    what = stopping ? "stopped"
+                    : "failed (" + status.describe() + "; " +
+                          sweep::point_outcome(context_.dir, point.name).reason + ")";
+  }
   fmt::print(stderr, "granrheo: sweep: point {} ({}) {}; {}/{} done, {} running, {} failed{}\n",
              index, point.name, what, done_, total_, running_, failed_, eta);
 }
 
+sweep::Collected collect_tables(const fs::path& dir) {
+  // One writer of the tables at a time: a collect beside a running sweep.
+  const WaitedLock lock(dir / "sweep.json.lock", false);
+  return sweep::collect(dir);
+}
+
 int finish_sweep(const SweepContext& context, int stopped_by) {
-  const sweep::Collected collected = sweep::collect(context.dir);
+  sweep::Collected collected;
+  try {
+    collected = collect_tables(context.dir);
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "granrheo: error: the tables: {}\n", error.what());
+    return 1;
+  }
   if (!context.quiet) {
     fmt::print(stderr,
                "granrheo: sweep: {} of {} points done, {} failed, {} not finished; wrote {}\n",
@@ -348,7 +437,14 @@ int finish_sweep(const SweepContext& context, int stopped_by) {
                collected.failed, names, (context.dir / "sweep.csv").string());
     return 1;
   }
-  return collected.unfinished > 0 ? 1 : 0;
+  if (collected.unfinished > 0) {
+    fmt::print(stderr,
+               "granrheo: error: {} point(s) not finished (stopped, or running in another "
+               "process); the same command continues them\n",
+               collected.unfinished);
+    return 1;
+  }
+  return 0;
 }
 
 int run_local_pool(const SweepContext& context, int jobs) {
@@ -365,14 +461,20 @@ int run_local_pool(const SweepContext& context, int jobs) {
   while (next < order.size() || !running.empty()) {
     const int signal = stop_signal().load();
     if (signal != 0 && !forwarded) {
-      // One SIGTERM each: the runs checkpoint and stop (a second would stop them without).
-      for (const auto& [pid, index] : running) ::kill(pid, SIGTERM);
+      // One SIGUSR1 each: the runs checkpoint and stop, and a SIGTERM that a scheduler sends
+      // every process of the job besides does not make it a second, killing request.
+      for (const auto& [pid, index] : running) ::kill(pid, kForwardedStop);
       forwarded = true;
     }
     while (signal == 0 && next < order.size() && static_cast<int>(running.size()) < jobs) {
       const int index = order[next++];
-      running.emplace(start_point(context, index), index);
       progress.started(index);
+      try {
+        running.emplace(start_point(context, index), index);
+      } catch (const std::exception& error) {
+        fmt::print(stderr, "granrheo: error: point {}: {}\n", index, error.what());
+        progress.finished(index, ExitStatus{true, 1}, false);
+      }
     }
     if (signal != 0 && running.empty()) break;
     bool any = false;
@@ -405,7 +507,11 @@ int sweep_command(const SweepOptions& options) {
       throw io::ConfigError(fmt::format("--jobs: expected at least 1, got {}", options.jobs));
     }
     context.sweep_path = options.sweep_path;
-    context.dir = options.output_dir.value_or(default_output_dir(options.sweep_path));
+    // One spelling of the directory whatever the current directory or the path given: the
+    // points' configs hold it (./r and r, a Slurm job started elsewhere, are one sweep).
+    context.dir = fs::absolute(options.output_dir.value_or(default_output_dir(options.sweep_path)))
+                      .lexically_normal();
+    if (!context.dir.has_filename()) context.dir = context.dir.parent_path();  // "r/"
     context.threads = options.threads;
     context.quiet = options.quiet;
     context.sweep = sweep::load_sweep(options.sweep_path, context.dir.string());
@@ -437,9 +543,15 @@ int sweep_command(const SweepOptions& options) {
   // One driver per directory; the points' own locks would refuse a second one point by point.
   const fs::path lock_path = context.dir / "sweep.lock";
   const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+  if (lock_fd < 0) {
+    fmt::print(stderr, "granrheo: error: --out: cannot open {}: {}\n", lock_path.string(),
+               std::strerror(errno));
+    return 2;
+  }
+  if (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
     fmt::print(stderr, "granrheo: error: --out: another granrheo sweep is running in {}\n",
                context.dir.string());
+    ::close(lock_fd);
     return 2;
   }
   const int cores = std::max(1, omp_get_num_procs());
@@ -451,7 +563,7 @@ int sweep_command(const SweepOptions& options) {
 
 int collect_command(const CollectOptions& options) {
   try {
-    const sweep::Collected collected = sweep::collect(options.dir);
+    const sweep::Collected collected = collect_tables(options.dir);
     if (!options.quiet) {
       fmt::print(stderr,
                  "granrheo: collect: {} of {} points done, {} failed, {} not finished; wrote {} "

@@ -6,15 +6,25 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "cli/child_process.hpp"
+#include "sweep/results.hpp"
 #include "sweep/sweep_file.hpp"
 
 namespace granrheo::cli {
+
+// `--point I` of a point whose run another process holds (a retried or requeued job beside the
+// first): neither done nor failed, and nothing is recorded (EX_TEMPFAIL).
+inline constexpr int kRunningElsewhere = 75;
+
+// The signal a sweep passes on to its points, and a point gets when its sweep process dies:
+// stop with a checkpoint, and never a second, killing request (cli/signals.hpp).
+inline constexpr int kForwardedStop = SIGUSR1;
 
 struct SweepContext {
   sweep::Sweep sweep;
@@ -45,6 +55,8 @@ class SweepProgress {
   void started(int index);
   // `stopping`: the sweep was asked to stop, and a point that ended unfinished is not a failure.
   void finished(int index, const ExitStatus& status, bool stopping);
+  // A point handed out but given back unstarted (its rank was stopping).
+  void returned(int index);
 
  private:
   const SweepContext& context_;
@@ -56,6 +68,10 @@ class SweepProgress {
   double remaining_cost_ = 0.0;
   double finished_cost_ = 0.0;
 };
+
+// sweep::collect under the directory's lock, so that a collect beside a running sweep does not
+// write the tables at the same time.
+sweep::Collected collect_tables(const std::filesystem::path& dir);
 
 // Collects the tables and returns the sweep's exit code: 0 all done, 1 some failed (named) or
 // unfinished, 128 + signal when stopped.

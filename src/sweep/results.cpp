@@ -78,9 +78,7 @@ std::string number_text(std::optional<double> value) {
 
 // An axis value as points.csv writes it.
 std::string axis_value(const nlohmann::json& axis, int v) {
-  const nlohmann::json& number = axis["numbers"][static_cast<std::size_t>(v)];
-  return number.is_number() ? fmt::format("{}", number.get<double>())
-                            : axis["values"][static_cast<std::size_t>(v)].get<std::string>();
+  return axis["texts"][static_cast<std::size_t>(v)].get<std::string>();
 }
 
 }  // namespace
@@ -164,6 +162,11 @@ std::string last_error_line(const fs::path& log) {
     // Progress lines end in '\r' updates; keep what follows the last one.
     if (const auto cr = line.rfind('\r'); cr != std::string::npos) line = line.substr(cr + 1);
     if (line.empty()) continue;
+    if (line.rfind(kAttemptMarker, 0) == 0) {
+      last.clear();
+      last_error.clear();
+      continue;
+    }
     last = line;
     if (line.find("error:") != std::string::npos) last_error = line;
   }

@@ -44,7 +44,11 @@ void record_failure(const std::filesystem::path& dir, const std::string& name, i
                     const std::string& reason);
 void clear_failure(const std::filesystem::path& dir, const std::string& name);
 
-// The last line of a log that reports an error ("granrheo: error: ..."), else its last line.
+// The line that starts each attempt's messages in a point's log.
+inline constexpr const char* kAttemptMarker = "==== granrheo sweep: attempt of";
+
+// The last line of a log's last attempt that reports an error ("granrheo: error: ..."), else
+// that attempt's last line; without the program's prefix.
 std::string last_error_line(const std::filesystem::path& log);
 
 struct Collected {

@@ -73,38 +73,38 @@ std::string file_safe(std::string text) {
 }
 
 // Labels for directory names: numbers with the fewest significant digits (4 at least) that keep
-// the axis's values apart, other values as their text.
-std::vector<std::string> labels_of(const Axis& axis, const std::string& where) {
+// the axis's distinct values apart, other values as their text. A product's axis must not repeat
+// a value (two points would be one); zipped axes may, the combinations keep the points apart.
+std::vector<std::string> labels_of(const Axis& axis, const std::string& where,
+                                   bool distinct_values) {
+  const std::set<std::string> values(axis.values.begin(), axis.values.end());
+  if (distinct_values && values.size() != axis.values.size()) {
+    for (std::size_t i = 0; i < axis.values.size(); ++i) {
+      for (std::size_t j = i + 1; j < axis.values.size(); ++j) {
+        if (axis.values[i] == axis.values[j]) {
+          fail(
+              fmt::format("{}: the value {} twice would give two points the same directory "
+                          "name; give each value once",
+                          where, axis.values[i]));
+        }
+      }
+    }
+  }
   std::vector<std::string> labels;
   for (int digits = 4; digits <= 17; ++digits) {
     labels.clear();
     for (std::size_t i = 0; i < axis.values.size(); ++i) {
-      if (axis.numbers[i]) {
-        labels.push_back(file_safe(fmt::format("{:.{}g}", *axis.numbers[i], digits)));
-      } else {
-        std::string text = axis.values[i];
-        if (text.size() >= 2 && text.front() == '"' && text.back() == '"') {
-          text = text.substr(1, text.size() - 2);
-        }
-        labels.push_back(file_safe(text));
-      }
+      labels.push_back(file_safe(axis.numbers[i] ? fmt::format("{:.{}g}", *axis.numbers[i], digits)
+                                                 : axis.texts[i]));
     }
-    std::set<std::string> distinct(labels.begin(), labels.end());
-    if (distinct.size() == labels.size()) return labels;
-  }
-  // Still equal at full precision: the same value twice (or texts that differ only in
-  // characters a file name cannot hold).
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    for (std::size_t j = i + 1; j < labels.size(); ++j) {
-      if (labels[i] == labels[j]) {
-        fail(
-            fmt::format("{}: values {} and {} give the same directory name '{}'; give each "
-                        "value once",
-                        where, axis.values[i], axis.values[j], labels[i]));
-      }
+    if (std::set<std::string>(labels.begin(), labels.end()).size() == values.size()) {
+      return labels;
     }
   }
-  return labels;
+  fail(
+      fmt::format("{}: two of its values give the same directory name (they differ only in "
+                  "characters a file name cannot hold); give values that differ otherwise",
+                  where));
 }
 
 // { lin = [a, b, n] } or { log = [a, b, n] }.
@@ -151,9 +151,16 @@ void read_range(const toml::table& table, Axis& axis, const std::string& where) 
     }
   }
   axis.spacing = log ? Spacing::log : Spacing::lin;
+  for (double& value : values) {
+    // The decimal a user means: lin = [0.6, 0.7, 3] computes 0.6499999999999999 and log = [1e-3,
+    // 1, 4] 0.009999999999999998; 15 significant digits give 0.65 and 0.01, what a run given
+    // those values by hand takes.
+    value = std::stod(fmt::format("{:.15g}", value));
+  }
   for (double value : values) {
     axis.values.push_back(range_literal(value));
     axis.numbers.push_back(value);
+    axis.texts.push_back(fmt::format("{}", value));
   }
 }
 
@@ -262,6 +269,9 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
         for (const toml::node& value : *list) {
           axis.values.push_back(literal(value));
           axis.numbers.push_back(number(value));
+          axis.texts.push_back(axis.numbers.back() ? fmt::format("{}", *axis.numbers.back())
+                               : value.is_string() ? value.as_string()->get()
+                                                   : literal(value));
         }
       } else if (const auto* table = node.as_table()) {
         read_range(*table, axis, where);
@@ -287,7 +297,7 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
                             return a.key.substr(a.key.find('.') + 1) == leaf;
                           }) == 1;
     axis.name = unique ? leaf : file_safe(axis.key);
-    axis.labels = labels_of(axis, fmt::format("{}: [sweep] {}", source, axis.key));
+    axis.labels = labels_of(axis, fmt::format("{}: [sweep] {}", source, axis.key), !sweep.zip);
   }
   if (sweep.zip) {
     for (const Axis& axis : sweep.axes) {
@@ -299,6 +309,14 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
                         axis.values.size()));
       }
     }
+  }
+  if (sweep.samples > 1 && std::any_of(sweep.axes.begin(), sweep.axes.end(),
+                                       [](const Axis& a) { return a.key == "system.seed"; })) {
+    fail(
+        fmt::format("{}: system.seed is an axis and samples = {}: the seeds seed ... seed + {} of "
+                    "neighbouring values would overlap; give the seeds on the axis, or use "
+                    "samples alone",
+                    source, sweep.samples, sweep.samples - 1));
   }
   if (sweep.samples > 1 && sweep.base_config.ensemble.samples != 1) {
     fail(
@@ -366,6 +384,15 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
       sweep.points.push_back(std::move(point));
     }
   }
+  std::set<std::string> names;
+  for (const Point& point : sweep.points) {
+    if (!names.insert(point.name).second) {
+      fail(
+          fmt::format("{}: two points would share the directory name '{}'; give each "
+                      "combination once",
+                      source, point.name));
+    }
+  }
   return sweep;
 }
 
@@ -408,7 +435,7 @@ std::string points_table(const Sweep& sweep) {
       const Axis& axis = sweep.axes[a];
       const auto v = static_cast<std::size_t>(point.value_of_axis[a]);
       out += ',';
-      out += csv_field(axis.numbers[v] ? fmt::format("{}", *axis.numbers[v]) : axis.values[v]);
+      out += csv_field(axis.texts[v]);
     }
     out += fmt::format(",{}\n", csv_field("points/" + point.name));
   }
@@ -432,6 +459,7 @@ nlohmann::json describe(const Sweep& sweep) {
                            {"name", axis.name},
                            {"spacing", spacing_name(axis.spacing)},
                            {"values", axis.values},
+                           {"texts", axis.texts},
                            {"numbers", numbers}});
   }
   out["points"] = nlohmann::json::array();

@@ -39,6 +39,7 @@ struct Axis {
   std::vector<std::string> values;             // TOML literals, as `--set key=value` takes them
   std::vector<std::string> labels;             // distinct, file-name-safe text of each value
   std::vector<std::optional<double>> numbers;  // the numeric values; nullopt for others
+  std::vector<std::string> texts;              // the values as tables show them (strings unquoted)
 };
 
 struct Point {

@@ -215,11 +215,13 @@ TEST(SweepCli, BadInputIsOneLineAndWritesNothing) {
   fs::remove_all(dir);
 }
 
-// Starts `command` through the shell without waiting; returns its pid.
+// Starts `command` through the shell without waiting; returns its pid, which is the command's
+// own (the shell execs it), so that signals sent by pattern reach no shell.
 pid_t start(const std::string& command) {
+  const std::string exec = "exec " + command;
   const pid_t pid = fork();
   if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    execl("/bin/sh", "sh", "-c", exec.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   return pid;
@@ -281,6 +283,70 @@ combine = "zip"
   EXPECT_EQ(read_file(killed / "summary.csv"), read_file(whole / "summary.csv"));
   EXPECT_EQ(physics_of_table(killed / "sweep.csv"), physics_of_table(whole / "sweep.csv"));
   fs::remove_all(killed);
+  fs::remove_all(whole);
+}
+
+TEST(SweepCli, ASweepReachedByAnotherPathContinuesItsPoints) {
+  // The same directory spelled "DIR" and "DIR/./", reached from another current directory: one
+  // sweep, whose started point continues rather than being refused as another config.
+  const fs::path sweep = write_sweep("small", kSmallSweep);
+  const fs::path dir = scratch("granrheo_sweep_cli", "paths");
+  ASSERT_EQ(
+      granrheo("sweep " + sweep.string() + " --quiet --point 0 --out " + dir.string()).exit_code,
+      0);
+  const fs::path point = dir / "points" / "gamma0=0.01_seed=1";
+  const std::string before = read_file(point / "timeseries.csv");
+  fs::remove(point / "summary.json");  // as if it had been stopped before its end
+  const CliResult again = run_binary(
+      "cd " + dir.parent_path().string() + " && " + GRANRHEO_BINARY, "granrheo_sweep_cli",
+      "sweep " + sweep.string() + " --point 0 --out " + dir.filename().string() + "/./");
+  EXPECT_EQ(again.exit_code, 0) << again.stderr_text;
+  EXPECT_NE(again.stderr_text.find("continuing"), std::string::npos) << again.stderr_text;
+  EXPECT_EQ(read_file(point / "timeseries.csv"), before);
+  fs::remove_all(dir);
+}
+
+TEST(SweepCli, AStopThatAlsoReachesThePointsEndsThemWithACheckpoint) {
+  // Slurm's scancel signals every process of a job: the sweep and its point both get SIGTERM,
+  // and the point gets the sweep's forwarded stop besides. It must stop with its checkpoint,
+  // not be killed by a second request, and the sweep continue it afterwards to the same bits.
+  const std::string text = R"(
+[set]
+"system.n" = 500
+"shear.omega" = 0.1
+"shear.transient_cycles" = 0.0
+"output.checkpoint_every" = 200
+[sweep]
+"shear.cycles" = [60.0]
+)";
+  const fs::path sweep = write_sweep("stop", text);
+  const fs::path stopped = scratch("granrheo_sweep_cli", "stopped");
+  const pid_t sweep_pid =
+      start(std::string(GRANRHEO_BINARY) + " sweep " + sweep.string() + " --jobs 1 --out " +
+            stopped.string() + " 2> " + (stopped.string() + ".err"));
+  const fs::path point = stopped / "points" / "cycles=60_seed=1";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (!fs::exists(point / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(fs::exists(point / "checkpoint.bin"));
+  const std::string term = "pkill -TERM -f -- '[-]-out " + stopped.string() + "'";
+  ASSERT_EQ(std::system(term.c_str()), 0);
+  EXPECT_EQ(wait_for(sweep_pid), 143) << read_file(stopped.string() + ".err");
+  const std::string log = read_file(stopped / "logs" / "cycles=60_seed=1.log");
+  EXPECT_NE(log.find("checkpoint"), std::string::npos) << log;
+  EXPECT_NE(read_file(stopped / "sweep.csv").find("cycles=60_seed=1,0,1,60,interrupted,0,"),
+            std::string::npos)
+      << read_file(stopped / "sweep.csv");
+  const CliResult resumed =
+      granrheo("sweep " + sweep.string() + " --jobs 1 --out " + stopped.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.stderr_text;
+  const fs::path whole = scratch("granrheo_sweep_cli", "whole_stop");
+  ASSERT_EQ(granrheo("run --quiet " + (point / "config.toml").string() + " --out " + whole.string())
+                .exit_code,
+            0);
+  expect_same_runs(point, whole);
+  fs::remove_all(stopped);
   fs::remove_all(whole);
 }
 

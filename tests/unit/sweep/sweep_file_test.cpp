@@ -107,6 +107,40 @@ TEST(SweepFile, RangesHitTheirEndpointsExactly) {
   EXPECT_EQ(sweep.points.size(), 27u);
 }
 
+TEST(SweepFile, RangeValuesAreTheDecimalsMeant) {
+  // (0.6 + 0.7) / 2 and 1e-3 * 1000^(1/3) in floating point are a rounding step off 0.65 and
+  // 0.01; the sweep gives the decimals, as a run given them by hand would take.
+  const Sweep sweep = parse(R"(
+[sweep]
+"system.phi" = { lin = [0.6, 0.7, 3] }
+"shear.omega" = { log = [1e-3, 1.0, 4] }
+)");
+  EXPECT_EQ(*sweep.axes[1].numbers[1], 0.65);
+  EXPECT_EQ(*sweep.axes[0].numbers[1], 0.01);
+  EXPECT_EQ(*sweep.axes[0].numbers[2], 0.1);
+  EXPECT_EQ(sweep.points[4].config.system.phi, 0.65);
+}
+
+TEST(SweepFile, ZippedAxesMayRepeatAValue) {
+  const Sweep sweep = parse(R"(
+[sweep]
+"shear.gamma0" = [0.01, 0.02]
+"shear.omega" = [0.1, 0.1]
+combine = "zip"
+)");
+  ASSERT_EQ(sweep.points.size(), 2u);
+  EXPECT_EQ(sweep.points[0].name, "gamma0=0.01_omega=0.1_seed=1");
+  EXPECT_EQ(sweep.points[1].name, "gamma0=0.02_omega=0.1_seed=1");
+  EXPECT_NE(error_of(R"(
+[sweep]
+"shear.gamma0" = [0.01, 0.01]
+"shear.omega" = [0.1, 0.1]
+combine = "zip"
+)")
+                .find("share the directory name"),
+            std::string::npos);
+}
+
 TEST(SweepFile, NamesKeepCloseValuesApart) {
   const Sweep sweep = parse(R"(
 [sweep]
@@ -114,7 +148,7 @@ TEST(SweepFile, NamesKeepCloseValuesApart) {
 )");
   EXPECT_EQ(sweep.points[0].name, "phi=0.67001_seed=1");
   EXPECT_EQ(sweep.points[1].name, "phi=0.67002_seed=1");
-  EXPECT_NE(error_of("[sweep]\n\"system.phi\" = [0.67, 0.67]\n").find("same directory name"),
+  EXPECT_NE(error_of("[sweep]\n\"system.phi\" = [0.67, 0.67]\n").find("same directory"),
             std::string::npos);
 }
 
@@ -124,6 +158,9 @@ TEST(SweepFile, StringAxesAndNoAxesAtAll) {
 "shear.protocol" = ["oscillatory", "steady"]
 )");
   EXPECT_EQ(protocols.points[1].name, "protocol=steady_seed=1");
+  // Tables show the string itself, not its TOML literal.
+  EXPECT_NE(points_table(protocols).find(",steady,points/"), std::string::npos)
+      << points_table(protocols);
   EXPECT_EQ(protocols.points[1].config.shear.protocol, "steady");
   const Sweep samples_only = parse("[sweep]\nsamples = 3\n");
   ASSERT_EQ(samples_only.points.size(), 3u);
@@ -160,6 +197,8 @@ TEST(SweepFile, BadFilesGetOneLineNamingTheKey) {
             std::string::npos);
   EXPECT_NE(error_of("[sweep\n").find("test.toml"), std::string::npos);
   EXPECT_NE(error_of("[set]\n\"ensemble.samples\" = 2\n[sweep]\nsamples = 2\n").find("overlap"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sweep]\n\"system.seed\" = [1, 2]\nsamples = 2\n").find("overlap"),
             std::string::npos);
 }
 
