@@ -2,7 +2,7 @@
 # Points per hour of a sweep: one local job, two local jobs, and two MPI ranks (when granrheo
 # was built with MPI), on the same sweep in fresh directories, one after the other.
 #
-#   bench/sweep-throughput.sh              # N=2000 CYCLES=10: 8 points of about 3000 steps
+#   bench/sweep-throughput.sh              # N=2000 CYCLES=30: 8 points of 9425 steps
 #   N=4000 CYCLES=4 bench/sweep-throughput.sh
 #
 # The sweep: 4 amplitudes x 2 packings (seeds 1, 2) of N grains at phi = 0.67, CYCLES cycles at
@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BUILD_DIR:-build/release}/src/cli/granrheo
 N=${N:-2000}
-CYCLES=${CYCLES:-10}
+CYCLES=${CYCLES:-30}
 WORK=${WORK:-$(mktemp -d /tmp/granrheo-sweep-bench.XXXXXX)}
 mkdir -p "$WORK"
 SWEEP="$WORK/sweep.toml"
