@@ -13,6 +13,7 @@ endfunction()
 add_executable(test_sweep_cli sweep_cli_test.cpp)
 target_link_libraries(test_sweep_cli PRIVATE GTest::gtest GTest::gtest_main granrheo_warnings)
 target_compile_definitions(test_sweep_cli PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>"
+                           GRANRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            GRANRHEO_MPIEXEC="$<$<BOOL:${GRANRHEO_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
 add_dependencies(test_sweep_cli granrheo)
 gtest_discover_tests(test_sweep_cli PROPERTIES LABELS integration ENVIRONMENT

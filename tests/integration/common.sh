@@ -2,18 +2,9 @@
 # Shared by the engine tests (sourced): the small sweep they all run and the comparison of a
 # sweep directory's tables with those of the local pool.
 
-# small_sweep FILE: four points of 500 grains, one cycle each (seconds in all).
+# small_sweep FILE: the small sweep (small-sweep.toml beside this script), copied to FILE.
 small_sweep() {
-  cat >"$1" <<'TOML'
-[set]
-"system.n" = 500
-"shear.cycles" = 1.0
-"shear.transient_cycles" = 0.0
-"shear.omega" = 0.1
-[sweep]
-"shear.gamma0" = [0.01, 1.0]
-samples = 2
-TOML
+  cp "$(dirname "${BASH_SOURCE[0]}")/small-sweep.toml" "$1"
 }
 
 # sweep_csv_without_timings FILE: sweep.csv less its steps_per_s and wall_time_s columns, the

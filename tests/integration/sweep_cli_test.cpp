@@ -20,17 +20,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A sweep of 4 short points (2 amplitudes x 2 packings of 500 grains, one cycle at omega = 0.1).
-const char* kSmallSweep = R"(
-[set]
-"system.n" = 500
-"shear.cycles" = 1.0
-"shear.transient_cycles" = 0.0
-"shear.omega" = 0.1
-[sweep]
-"shear.gamma0" = [0.01, 1.0]
-samples = 2
-)";
+// The small sweep of every integration test (small-sweep.toml): 2 amplitudes x 2 packings of
+// 500 grains, one cycle at omega = 0.1.
+const std::string kSmallSweep =
+    read_file(fs::path(GRANRHEO_SOURCE_DIR) / "tests" / "integration" / "small-sweep.toml");
 
 CliResult granrheo(const std::string& arguments) {
   return run_binary(GRANRHEO_BINARY, "granrheo_sweep_cli", arguments);
@@ -233,35 +226,36 @@ int wait_for(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Points of 500 grains at omega = 0.1 of the given cycles (zipped), checkpointing every 200
+// steps: 60 cycles are 18850 steps, far from done when the first checkpoint appears.
+std::string long_sweep(const std::string& cycles) {
+  return "[set]\n\"system.n\" = 500\n\"shear.omega\" = 0.1\n\"shear.transient_cycles\" = 0.0\n"
+         "\"output.checkpoint_every\" = 200\n[sweep]\n\"shear.cycles\" = " +
+         cycles + "\ncombine = \"zip\"\n";
+}
+
+// Waits on a condition, not a time: the file's appearance (within 10 minutes).
+bool wait_for_file(const fs::path& file) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (!fs::exists(file) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return fs::exists(file);
+}
+
 TEST(SweepCli, APointKilledMidRunContinuesFromItsCheckpointToTheSameBits) {
   // Point 0 is long (18850 steps, checkpoints every 200), point 1 short. Longest first, one job:
   // point 0 runs first and is killed with SIGKILL once its first checkpoint exists, far from its
   // end; the sweep finishes point 1, records point 0 as failed, and the second run continues
   // point 0 from its checkpoint.
-  const std::string text = R"(
-[set]
-"system.n" = 500
-"shear.omega" = 0.1
-"shear.transient_cycles" = 0.0
-"output.checkpoint_every" = 200
-[sweep]
-"shear.cycles" = [60.0, 0.5]
-combine = "zip"
-)";
-  const fs::path sweep = write_sweep("kill", text);
+  const fs::path sweep = write_sweep("kill", long_sweep("[60.0, 0.5]"));
   const fs::path killed = scratch("granrheo_sweep_cli", "killed");
   const fs::path whole = scratch("granrheo_sweep_cli", "whole");
   const std::string long_point = "cycles=60_seed=1";
   const pid_t sweep_pid =
       start(std::string(GRANRHEO_BINARY) + " sweep " + sweep.string() + " --jobs 1 --quiet --out " +
             killed.string() + " 2> " + (killed.string() + ".err"));
-  const fs::path checkpoint = killed / "points" / long_point / "checkpoint.bin";
-  // Waits on a condition, not a time: the checkpoint's appearance (within 10 minutes).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (!fs::exists(checkpoint) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ASSERT_TRUE(fs::exists(checkpoint));
+  ASSERT_TRUE(wait_for_file(killed / "points" / long_point / "checkpoint.bin"));
   // "[-]-out" matches the point's "--out" but not this shell's own command line.
   const std::string kill = "pkill -KILL -f -- '[-]-out " + killed.string() + " --point 0 '";
   ASSERT_EQ(std::system(kill.c_str()), 0);
@@ -310,26 +304,13 @@ TEST(SweepCli, AStopThatAlsoReachesThePointsEndsThemWithACheckpoint) {
   // Slurm's scancel signals every process of a job: the sweep and its point both get SIGTERM,
   // and the point gets the sweep's forwarded stop besides. It must stop with its checkpoint,
   // not be killed by a second request, and the sweep continue it afterwards to the same bits.
-  const std::string text = R"(
-[set]
-"system.n" = 500
-"shear.omega" = 0.1
-"shear.transient_cycles" = 0.0
-"output.checkpoint_every" = 200
-[sweep]
-"shear.cycles" = [60.0]
-)";
-  const fs::path sweep = write_sweep("stop", text);
+  const fs::path sweep = write_sweep("stop", long_sweep("[60.0]"));
   const fs::path stopped = scratch("granrheo_sweep_cli", "stopped");
   const pid_t sweep_pid =
       start(std::string(GRANRHEO_BINARY) + " sweep " + sweep.string() + " --jobs 1 --out " +
             stopped.string() + " 2> " + (stopped.string() + ".err"));
   const fs::path point = stopped / "points" / "cycles=60_seed=1";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (!fs::exists(point / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ASSERT_TRUE(fs::exists(point / "checkpoint.bin"));
+  ASSERT_TRUE(wait_for_file(point / "checkpoint.bin"));
   const std::string term = "pkill -TERM -f -- '[-]-out " + stopped.string() + "'";
   ASSERT_EQ(std::system(term.c_str()), 0);
   EXPECT_EQ(wait_for(sweep_pid), 143) << read_file(stopped.string() + ".err");
