@@ -127,8 +127,9 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
   LocalSlots local(context, jobs);
   int remote_slots_open = (size - 1) * jobs;  // slots that will ask again
   bool told_to_stop = false;
-  std::vector<MPI_Request> stop_messages;
-  int stop_payload = 0;
+  // Sent and left to complete on its own (a rank takes it in its loop, or after the final
+  // barrier): the buffer outlives the call.
+  static int stop_payload = 0;
   Request request{};
   MPI_Request pending_request;
   MPI_Irecv(request.data(), 4, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD,
@@ -139,8 +140,9 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
       queue.clear();
       local.forward_stop();
       for (int rank = 1; rank < size; ++rank) {
-        stop_messages.emplace_back();
-        MPI_Isend(&stop_payload, 1, MPI_INT, rank, kStopTag, MPI_COMM_WORLD, &stop_messages.back());
+        MPI_Request message;
+        MPI_Isend(&stop_payload, 1, MPI_INT, rank, kStopTag, MPI_COMM_WORLD, &message);
+        MPI_Request_free(&message);
       }
       told_to_stop = true;
     }
@@ -187,7 +189,6 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
   }
   MPI_Cancel(&pending_request);
   MPI_Request_free(&pending_request);
-  for (MPI_Request& message : stop_messages) wait_quietly(message);
   return finish_sweep(context, stop_signal().load());
 }
 
@@ -294,6 +295,16 @@ std::optional<int> run_mpi_farm(const SweepContext& context, int jobs_per_rank) 
   MPI_Request barrier;
   MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
   wait_quietly(barrier);
+  // Rank 0 sent any stop message before it entered the barrier: one a rank had not taken (its
+  // slots had closed) is taken now, so that none is left unreceived at MPI_Finalize.
+  if (rank != 0) {
+    int waiting = 0;
+    MPI_Iprobe(0, kStopTag, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
+    if (waiting) {
+      int payload = 0;
+      MPI_Recv(&payload, 1, MPI_INT, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+  }
   if (lock_fd >= 0) ::close(lock_fd);
   MPI_Finalize();
   return rank == 0 || !locked ? code : 0;
