@@ -51,6 +51,7 @@ const std::vector<ResultColumn>& result_columns() {
       {"P_mean", {"/analysis/flow/P_mean", "/analysis/rest/P_mean"}},
       {"P_stderr", {"/analysis/flow/P_stderr", "/analysis/rest/P_stderr"}, true},
       {"Z_mean", {"/analysis/flow/Z_mean", "/analysis/rest/Z_mean"}},
+      {"Z_nr_mean", {"/analysis/flow/Z_nr_mean", "/analysis/rest/Z_nr_mean"}},
       {"G_end_ramp", {"/analysis/relaxation/G_end_ramp"}},
       {"S_residual", {"/analysis/relaxation/S_residual"}},
       {"S_residual_stderr", {"/analysis/relaxation/S_residual_stderr"}, true},
