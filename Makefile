@@ -14,7 +14,7 @@ FUZZ_SECONDS ?= 60
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
-.PHONY: deps build run test asan-test format-check bench paper fig2 protocols fuzz clean
+.PHONY: deps build run test asan-test format-check bench paper fig2 protocols jamming fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -64,6 +64,10 @@ fig2: build
 # Every protocol at N = 4000, their figures and the flow-curve fit (docs/protocols.md).
 protocols: build
 	bash scripts/protocols.sh
+
+# The jamming point of the 3D mixture, 8 packings per phi (docs/jamming.md); resumes.
+jamming: build
+	bash scripts/jamming.sh
 
 bench: build
 	./build/release/bench/bench_engine

@@ -1,0 +1,187 @@
+#!/usr/bin/python3
+"""The jamming point and exponents of a sweep over phi at rest.
+
+Reads DIR/sweep.csv of a `granrheo sweep` over system.phi at rest (shear.gamma0 = 0, e.g.
+studies/jamming/phi-j-3d.toml): per packing, its pressure P_mean and contact number without
+rattlers Z_nr_mean. Fits, on the means over the packings at each phi that is jammed (every
+packing with P above --floor):
+
+  P = A (phi - phi_J)^alpha            phi_J, A, alpha free (weighted least squares in log P)
+  P = A (phi - phi_J)                  alpha = 1, the linear springs' value (O'Hern, Silbert,
+                                       Liu & Nagel, PRE 68, 011306, 2003)
+  Z_nr - Z_iso = B (phi - phi_J)^beta  phi_J from the free fit, Z_iso = 2 d (4 disks, 6 spheres);
+                                       O'Hern et al. give beta = 1/2
+
+The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
+resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
+DIR/jamming-fit.json and the figure DIR/jamming.png (and .pdf).
+"""
+
+import argparse
+import csv
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+
+
+def fail(message):
+    print(f"jamming_fit.py: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def read_packings(root):
+    try:
+        with open(root / "sweep.csv", newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        description = json.loads((root / "sweep.json").read_text())
+    except (OSError, ValueError) as error:
+        fail(f"{root}: not a collected sweep ({error})")
+    for column in ("system.phi", "P_mean", "Z_nr_mean"):
+        if rows and column not in rows[0]:
+            fail(f"{root}/sweep.csv has no column {column}: a sweep over system.phi at rest?")
+    dimension = 3
+    for line in description.get("base_config", "").splitlines():
+        if line.strip().startswith("dimension"):
+            dimension = int(line.split("=")[1])
+    by_phi = {}
+    for row in rows:
+        if row["status"] != "done":
+            continue
+        by_phi.setdefault(float(row["system.phi"]), []).append(
+            (float(row["P_mean"]), float(row["Z_nr_mean"])))
+    return dimension, {phi: np.array(v) for phi, v in sorted(by_phi.items())}
+
+
+def power_fit(phis, values, weights, phi_j_max):
+    """phi_J, A, alpha minimising the weighted squares of log P - log A - alpha log(phi - phi_J)
+    (a scan of phi_J, the rest by linear least squares at each), and the residual."""
+    best = None
+    span = phis.max() - phis.min()
+    grid = np.linspace(phi_j_max - 3 * span, phi_j_max - 1e-6, 3000)
+    for phi_j in grid:
+        x = np.log(phis - phi_j)
+        y = np.log(values)
+        w = weights
+        X = np.vstack([np.ones_like(x), x]).T * w[:, None]
+        coefficients, *_ = np.linalg.lstsq(X, y * w, rcond=None)
+        residual = float(np.sum((X @ coefficients - y * w) ** 2))
+        if best is None or residual < best[3]:
+            best = (phi_j, math.exp(coefficients[0]), coefficients[1], residual)
+    return best
+
+
+def fits(dimension, by_phi, floor):
+    jammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] > floor)]
+    unjammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] <= floor)]
+    if len(jammed) < 3:
+        fail(f"{len(jammed)} values of phi with every packing jammed (P > {floor}); need 3")
+    phis = np.array(jammed)
+    p = np.array([by_phi[phi][:, 0].mean() for phi in jammed])
+    p_sem = np.array([by_phi[phi][:, 0].std(ddof=1) / math.sqrt(len(by_phi[phi]))
+                      if len(by_phi[phi]) > 1 else 0.0 for phi in jammed])
+    z = np.array([by_phi[phi][:, 1].mean() for phi in jammed])
+    weights = 1.0 / np.maximum(p_sem / p, 1e-3)
+    phi_j, a, alpha, _ = power_fit(phis, p, weights, phis.min())
+    # alpha = 1: P linear in phi, phi_J where the line crosses zero.
+    slope, intercept = np.polyfit(phis, p, 1, w=1.0 / np.maximum(p_sem, 1e-12 * p.max()))
+    phi_j_linear = -intercept / slope
+    z_iso = 2 * dimension
+    excess = z - z_iso
+    usable = (excess > 0) & (phis > phi_j)
+    beta = b = math.nan
+    if usable.sum() >= 2:
+        beta, log_b = np.polyfit(np.log(phis[usable] - phi_j), np.log(excess[usable]), 1)
+        b = math.exp(log_b)
+    return {"phi_J": phi_j, "A": a, "alpha": alpha, "phi_J_linear": phi_j_linear,
+            "A_linear": slope, "beta": beta, "B": b, "Z_iso": z_iso,
+            "phis_fitted": jammed, "phis_unjammed": unjammed}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("dir", metavar="DIR", help="granrheo sweep directory (collected)")
+    parser.add_argument("--floor", type=float, default=1e-9,
+                        help="a packing with P above this is jammed (default 1e-9)")
+    parser.add_argument("--bootstrap", type=int, default=200,
+                        help="bootstrap resamplings of the packings (default 200)")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
+    root = pathlib.Path(args.dir)
+    dimension, by_phi = read_packings(root)
+    if not by_phi:
+        fail(f"{root}: no point is done")
+    result = fits(dimension, by_phi, args.floor)
+    rng = np.random.default_rng(1)
+    draws = []
+    for _ in range(args.bootstrap):
+        resampled = {phi: v[rng.integers(0, len(v), len(v))] for phi, v in by_phi.items()}
+        try:
+            draws.append(fits(dimension, resampled, args.floor))
+        except SystemExit:
+            continue
+    for key in ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B"):
+        values = np.array([d[key] for d in draws if math.isfinite(d[key])])
+        result[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
+    result["bootstrap"] = len(draws)
+    result["packings"] = {str(phi): int(len(v)) for phi, v in by_phi.items()}
+    result["table"] = [{"phi": phi, "packings": int(len(v)),
+                        "jammed": int(np.sum(v[:, 0] > args.floor)),
+                        "P_mean": float(v[:, 0].mean()),
+                        "P_sem": float(v[:, 0].std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
+                        else math.nan,
+                        "Z_nr_mean": float(v[:, 1].mean()),
+                        "Z_nr_sem": float(v[:, 1].std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
+                        else math.nan}
+                       for phi, v in by_phi.items()]
+    (root / "jamming-fit.json").write_text(json.dumps(result, indent=2) + "\n")
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    figure, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    rows = [r for r in result["table"] if r["phi"] > result["phi_J"]]
+    x = np.array([r["phi"] - result["phi_J"] for r in rows])
+    left.errorbar(x, [r["P_mean"] for r in rows], yerr=[r["P_sem"] for r in rows], fmt="o",
+                  markersize=3, capsize=2, label="DEM, mean over packings")
+    grid = np.geomspace(x.min(), x.max(), 50)
+    left.plot(grid, result["A"] * grid ** result["alpha"], "-",
+              label=rf"$\alpha = {result['alpha']:.3f} \pm {result['alpha_stderr']:.3f}$")
+    left.set_xscale("log")
+    left.set_yscale("log")
+    left.set_xlabel(r"$\phi - \phi_J$")
+    left.set_ylabel("$P$")
+    left.legend(fontsize="small")
+    excess = np.array([r["Z_nr_mean"] - result["Z_iso"] for r in rows])
+    keep = excess > 0
+    right.errorbar(x[keep], excess[keep], yerr=np.array([r["Z_nr_sem"] for r in rows])[keep],
+                   fmt="o", markersize=3, capsize=2)
+    if math.isfinite(result["beta"]):
+        right.plot(grid, result["B"] * grid ** result["beta"], "-",
+                   label=rf"$\beta = {result['beta']:.3f} \pm {result['beta_stderr']:.3f}$")
+        right.legend(fontsize="small")
+    right.set_xscale("log")
+    right.set_yscale("log")
+    right.set_xlabel(r"$\phi - \phi_J$")
+    right.set_ylabel(r"$Z - Z_{iso}$")
+    figure.suptitle(rf"$\phi_J = {result['phi_J']:.4f} \pm {result['phi_J_stderr']:.4f}$"
+                    f" ({dimension}D, {max(result['packings'].values())} packings per $\\phi$)")
+    figure.savefig(root / "jamming.png", dpi=120)
+    figure.savefig(root / "jamming.pdf")
+    if not args.quiet:
+        print(f"phi_J = {result['phi_J']:.5f} +- {result['phi_J_stderr']:.5f}, "
+              f"alpha = {result['alpha']:.3f} +- {result['alpha_stderr']:.3f}; "
+              f"alpha = 1: phi_J = {result['phi_J_linear']:.5f} +- "
+              f"{result['phi_J_linear_stderr']:.5f}; beta = {result['beta']:.3f} +- "
+              f"{result['beta_stderr']:.3f} ({result['bootstrap']} bootstrap resamplings)")
+        print("phi      packings jammed  P_mean       P_sem        Z_nr    Z_nr_sem")
+        for r in result["table"]:
+            print(f"{r['phi']:<8} {r['packings']:>8} {r['jammed']:>6}  {r['P_mean']:<12.4e} "
+                  f"{r['P_sem']:<12.3e} {r['Z_nr_mean']:<7.4f} {r['Z_nr_sem']:.4f}")
+        print(root / "jamming.png")
+
+
+if __name__ == "__main__":
+    main()
