@@ -11,6 +11,7 @@ option(GRANRHEO_NATIVE "Optimise for the build machine (-march=native)" ON)
 option(GRANRHEO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GRANRHEO_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(GRANRHEO_BUILD_INTEGRATION "Build the sweep integration tests (tests/integration)" ON)
+option(GRANRHEO_WITH_MPI "Build granrheo sweep's MPI task farm where CMake finds MPI" ON)
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)

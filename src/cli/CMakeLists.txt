@@ -15,13 +15,16 @@ target_compile_definitions(granrheo PRIVATE GRANRHEO_VERSION="${PROJECT_VERSION}
 # (cli/mpi_farm.cpp); without it, sweeps run on local processes and refuse an MPI launcher.
 # The C API from C++, without the deprecated C++ bindings (libmpi_cxx).
 set(MPI_CXX_SKIP_MPICXX ON)
-find_package(MPI COMPONENTS CXX QUIET)
-if(MPI_CXX_FOUND)
+if(GRANRHEO_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(GRANRHEO_WITH_MPI AND MPI_CXX_FOUND)
   message(STATUS "MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): granrheo sweep runs under mpirun")
   target_link_libraries(granrheo_cli PRIVATE MPI::MPI_CXX)
   target_compile_definitions(granrheo_cli PRIVATE GRANRHEO_HAVE_MPI)
   set(GRANRHEO_HAVE_MPI ON CACHE INTERNAL "granrheo is built with MPI")
 else()
-  message(STATUS "MPI not found (libopenmpi-dev): granrheo sweep runs on local processes only")
+  message(STATUS "MPI not found (libopenmpi-dev) or GRANRHEO_WITH_MPI=OFF: granrheo sweep runs on "
+                 "local processes only")
   set(GRANRHEO_HAVE_MPI OFF CACHE INTERNAL "granrheo is built with MPI")
 endif()
