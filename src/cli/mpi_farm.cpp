@@ -75,16 +75,13 @@ class LocalSlots {
   LocalSlots(const SweepContext& context, int slots) : context_(context), slots_(slots) {}
   int free() const { return slots_ - static_cast<int>(running_.size()); }
   bool empty() const { return running_.empty(); }
-  // False when the process could not be started (said on stderr).
+  // False when the process could not be started (said on stderr and recorded); the rank then
+  // starts no more, rather than fail every point left at once.
   bool start(int index) {
-    try {
-      running_.emplace(start_point(context_, index), index);
-      return true;
-    } catch (const std::exception& error) {
-      fmt::print(stderr, "granrheo: error: point {}: {}\n", index, error.what());
-      return false;
-    }
+    if (!start_recorded(context_, index, running_)) broken_ = true;
+    return !broken_;
   }
+  bool broken() const { return broken_; }
   void forward_stop() {
     if (forwarded_) return;
     for (const auto& [pid, index] : running_) ::kill(pid, kForwardedStop);
@@ -110,10 +107,11 @@ class LocalSlots {
   const SweepContext& context_;
   int slots_;
   bool forwarded_ = false;
+  bool broken_ = false;
   std::map<pid_t, int> running_;
 };
 
-int rank_zero(const SweepContext& context, int size, int jobs) {
+int rank_zero(const SweepContext& context, int size, int jobs, bool& sent_stop) {
   const std::vector<int> order = points_to_run(context);
   SweepProgress progress(context, order);
   if (!context.quiet) {
@@ -134,7 +132,9 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
   MPI_Request pending_request;
   MPI_Irecv(request.data(), 4, MPI_INT, MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD,
             &pending_request);
-  while (!queue.empty() || !local.empty() || remote_slots_open > 0) {
+  // Until every point has run or is given up: a queue that no slot can take (this rank cannot
+  // start processes and every other rank's slots have closed) is left for the next run.
+  while (!local.empty() || remote_slots_open > 0 || (!queue.empty() && !local.broken())) {
     const bool stopping = stop_signal().load() != 0;
     if (stopping && !told_to_stop) {
       queue.clear();
@@ -145,9 +145,10 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
         MPI_Request_free(&message);
       }
       told_to_stop = true;
+      sent_stop = true;
     }
     bool any = false;
-    while (!queue.empty() && local.free() > 0) {
+    while (!queue.empty() && local.free() > 0 && !local.broken()) {
       const int index = queue.front();
       queue.pop_front();
       progress.started(index);
@@ -192,7 +193,8 @@ int rank_zero(const SweepContext& context, int size, int jobs) {
   return finish_sweep(context, stop_signal().load());
 }
 
-void worker(const SweepContext& context, int jobs) {
+// Returns whether rank 0's stop message was taken.
+bool worker(const SweepContext& context, int jobs) {
   LocalSlots local(context, jobs);
   // Per slot: what to report with its next request.
   std::vector<Request> report(static_cast<std::size_t>(jobs), Request{kNoPoint, 1, 0, 0});
@@ -217,7 +219,7 @@ void worker(const SweepContext& context, int jobs) {
       const int s = idle.front();
       idle.pop_front();
       Request message = report[static_cast<std::size_t>(s)];
-      if (stopping) message[3] |= kClosing;
+      if (stopping || local.broken()) message[3] |= kClosing;
       MPI_Request send;
       MPI_Isend(message.data(), 4, MPI_INT, 0, kRequestTag, MPI_COMM_WORLD, &send);
       wait_quietly(send);
@@ -237,7 +239,9 @@ void worker(const SweepContext& context, int jobs) {
         break;
       }
       if (!local.start(answer)) {
-        report[static_cast<std::size_t>(s)] = {answer, 1, 1, 0};
+        // This rank cannot start processes: the point is reported failed and the slot closes
+        // with it; the other ranks take the rest.
+        report[static_cast<std::size_t>(s)] = {answer, 1, 1, kClosing};
         idle.push_back(s);
         break;
       }
@@ -253,6 +257,7 @@ void worker(const SweepContext& context, int jobs) {
     }
     if (!any) nap(0.02);
   }
+  return told_to_stop;
 }
 
 }  // namespace
@@ -283,11 +288,13 @@ std::optional<int> run_mpi_farm(const SweepContext& context, int jobs_per_rank) 
   }
   MPI_Bcast(&locked, 1, MPI_INT, 0, MPI_COMM_WORLD);
   int code = 2;
+  bool sent_stop = false;
+  bool took_stop = false;
   if (locked) {
     if (rank == 0) {
-      code = rank_zero(context, size, jobs);
+      code = rank_zero(context, size, jobs, sent_stop);
     } else {
-      worker(context, jobs);
+      took_stop = worker(context, jobs);
     }
   }
   // After a barrier that does not spin, rank 0 leaves with the sweep's exit code and the other
@@ -295,15 +302,13 @@ std::optional<int> run_mpi_farm(const SweepContext& context, int jobs_per_rank) 
   MPI_Request barrier;
   MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
   wait_quietly(barrier);
-  // Rank 0 sent any stop message before it entered the barrier: one a rank had not taken (its
-  // slots had closed) is taken now, so that none is left unreceived at MPI_Finalize.
-  if (rank != 0) {
-    int waiting = 0;
-    MPI_Iprobe(0, kStopTag, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
-    if (waiting) {
-      int payload = 0;
-      MPI_Recv(&payload, 1, MPI_INT, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    }
+  // A rank whose slots had closed before rank 0's stop message came takes it now, so that no
+  // message is left unreceived at MPI_Finalize.
+  int stop_sent = sent_stop ? 1 : 0;
+  MPI_Bcast(&stop_sent, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (rank != 0 && stop_sent != 0 && !took_stop) {
+    int payload = 0;
+    MPI_Recv(&payload, 1, MPI_INT, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   }
   if (lock_fd >= 0) ::close(lock_fd);
   MPI_Finalize();

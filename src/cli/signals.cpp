@@ -8,13 +8,14 @@ namespace {
 
 std::atomic<int> received{0};
 std::atomic<int> user_requests{0};  // SIGINT and SIGTERM so far
+std::atomic<bool> escalate{true};
 static_assert(std::atomic<int>::is_always_lock_free, "the handler needs a lock-free flag");
 
 extern "C" void record_stop(int signal) {
   // A second SIGINT or SIGTERM: the default action (terminate) now, without a checkpoint.
   // SIGUSR1, the stop a sweep forwards to its points, never counts: a scheduler that signals
   // every process of a job (Slurm's scancel) must not turn the forwarded stop into a kill.
-  if (signal != SIGUSR1 && user_requests.fetch_add(1) >= 1) {
+  if (signal != SIGUSR1 && user_requests.fetch_add(1) >= 1 && escalate.load()) {
     std::signal(signal, SIG_DFL);
     std::raise(signal);
     return;
@@ -37,6 +38,8 @@ void install_stop_handlers() {
 }
 
 const std::atomic<int>& stop_signal() { return received; }
+
+void never_escalate() { escalate.store(false); }
 
 int stop_exit_code(int signal) { return 128 + signal; }
 

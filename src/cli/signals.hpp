@@ -13,6 +13,11 @@ namespace granrheo::cli {
 // is a write error with a message instead of a kill.
 void install_stop_handlers();
 
+// From now on a second SIGINT or SIGTERM is a stop request like the first: for a sweep's point,
+// which a scheduler may signal twice (srun forwards its SIGTERM to a step that slurmstepd
+// signals as well) and whose stop its sweep manages.
+void never_escalate();
+
 // 0, or the number of the first signal received.
 const std::atomic<int>& stop_signal();
 

@@ -23,7 +23,6 @@
 #include "cli/signals.hpp"
 #include "cli/sweep_farm.hpp"
 #include "io/durable_file.hpp"
-#include "io/run_directory.hpp"
 #include "protocol/run_driver.hpp"
 #include "sweep/results.hpp"
 #include "sweep/sweep_file.hpp"
@@ -73,14 +72,24 @@ class WaitedLock {
 // The reason a point's process records when it cannot tell why its run failed.
 constexpr const char* kUnexplainedFailure = "granrheo run ended with exit code";
 
-// Whether another process holds the point's run directory (its run.lock).
+// Whether another process holds the point's run directory (its run.lock, io/run_directory.hpp).
+// Only a lock that is held counts: a lock that cannot be taken for another reason (permissions,
+// a file system without flock) is left to the run, which reports it as its failure.
 bool running_elsewhere(const fs::path& run_dir) {
-  try {
-    const io::DirectoryLock probe(run_dir);
-    return false;
-  } catch (const io::ConfigError&) {
-    return true;
-  }
+  const fs::path path = run_dir / "run.lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
+}
+
+// A point's exit code when it was stopped (a signal, and its checkpoint written): unfinished,
+// not failed, whoever sent the signal.
+bool stopped_exit(const ExitStatus& status) {
+  return status.exited &&
+         (status.code == stop_exit_code(SIGINT) || status.code == stop_exit_code(SIGTERM) ||
+          status.code == stop_exit_code(kForwardedStop));
 }
 
 std::string default_output_dir(const std::string& sweep_path) {
@@ -206,6 +215,7 @@ int run_point(const SweepContext& context, int index) {
     return stop_exit_code(signal);
   };
   if (!point.invalid.empty()) return fail(2, point.invalid);
+  never_escalate();
   omp_set_num_threads(context.threads);
   io::Config config = point_config(point);
   const fs::path run_dir = sweep::point_path(context.dir, point.name);
@@ -217,11 +227,19 @@ int run_point(const SweepContext& context, int index) {
       return kRunningElsewhere;
     }
     if (fs::exists(config_file)) {
-      // Started before: its config.toml, with the packing path it began with, is kept.
-      if (comparable(io::load_config_file(config_file.string())) != comparable(config)) {
+      // Started before: its config.toml, with the packing path it began with, is kept, unless
+      // that packing is gone (the directory reached by another path) and no checkpoint needs
+      // it: the point then starts from the shared packing where it is now.
+      const io::Config started = io::load_config_file(config_file.string());
+      if (comparable(started) != comparable(config)) {
         return fail(2, fmt::format("{} holds a run of another config; remove it to run the point "
                                    "afresh",
                                    run_dir.string()));
+      }
+      if (!started.system.packing.empty() && !fs::exists(started.system.packing) &&
+          !fs::exists(run_dir / "checkpoint.bin") && config.system.packing.empty()) {
+        config.system.packing = shared_packing(context, config, say);
+        io::write_file_atomically(config_file.string(), io::to_toml(config));
       }
     } else {
       if (config.system.packing.empty() && config.ensemble.samples == 1) {
@@ -334,9 +352,27 @@ pid_t start_point(const SweepContext& context, int index) {
   return spawn_child(point_command(context, index), log.string());
 }
 
+bool start_recorded(const SweepContext& context, int index, std::map<pid_t, int>& running) {
+  try {
+    running.emplace(start_point(context, index), index);
+    return true;
+  } catch (const std::exception& error) {
+    const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
+    const std::string reason = fmt::format("its process could not be started: {}", error.what());
+    fmt::print(stderr, "granrheo: error: point {} ({}): {}\n", index, point.name, reason);
+    try {
+      sweep::record_failure(context.dir, point.name, 1, reason);
+    } catch (const std::exception&) {
+      // Nothing can be written either; the table shows the point unfinished.
+    }
+    return false;
+  }
+}
+
 void finish_point(const SweepContext& context, int index, const ExitStatus& status) {
   const sweep::Point& point = context.sweep.points[static_cast<std::size_t>(index)];
   if (status.exited && (status.code == 0 || status.code == kRunningElsewhere)) return;
+  if (stopped_exit(status)) return;
   try {
     // The point's process recorded what it knew, unless it was killed; the log may say more.
     const sweep::Outcome recorded = sweep::point_outcome(context.dir, point.name);
@@ -375,6 +411,7 @@ void SweepProgress::finished(int index, const ExitStatus& status, bool stopping)
   const sweep::Point& point = context_.sweep.points[static_cast<std::size_t>(index)];
   const bool ok = status.exited && status.code == 0;
   const bool elsewhere = status.exited && status.code == kRunningElsewhere;
+  stopping = stopping || stopped_exit(status);
   if (ok) {
     ++done_;
     finished_cost_ += point_cost(point);
@@ -402,6 +439,7 @@ void SweepProgress::finished(int index, const ExitStatus& status, bool stopping)
 }
 
 sweep::Collected collect_tables(const fs::path& dir) {
+  sweep::read_description(dir);  // no sweep here: said before any lock file is made
   // One writer of the tables at a time: a collect beside a running sweep.
   const WaitedLock lock(dir / "sweep.json.lock", false);
   return sweep::collect(dir);
@@ -413,7 +451,7 @@ int finish_sweep(const SweepContext& context, int stopped_by) {
     collected = collect_tables(context.dir);
   } catch (const std::exception& error) {
     fmt::print(stderr, "granrheo: error: the tables: {}\n", error.what());
-    return 1;
+    return stopped_by != 0 ? stop_exit_code(stopped_by) : 1;
   }
   if (!context.quiet) {
     fmt::print(stderr,
@@ -458,7 +496,8 @@ int run_local_pool(const SweepContext& context, int jobs) {
   std::map<pid_t, int> running;
   std::size_t next = 0;
   bool forwarded = false;
-  while (next < order.size() || !running.empty()) {
+  bool cannot_start = false;
+  while ((next < order.size() && !cannot_start) || !running.empty()) {
     const int signal = stop_signal().load();
     if (signal != 0 && !forwarded) {
       // One SIGUSR1 each: the runs checkpoint and stop, and a SIGTERM that a scheduler sends
@@ -466,14 +505,15 @@ int run_local_pool(const SweepContext& context, int jobs) {
       for (const auto& [pid, index] : running) ::kill(pid, kForwardedStop);
       forwarded = true;
     }
-    while (signal == 0 && next < order.size() && static_cast<int>(running.size()) < jobs) {
+    while (signal == 0 && !cannot_start && next < order.size() &&
+           static_cast<int>(running.size()) < jobs) {
       const int index = order[next++];
       progress.started(index);
-      try {
-        running.emplace(start_point(context, index), index);
-      } catch (const std::exception& error) {
-        fmt::print(stderr, "granrheo: error: point {}: {}\n", index, error.what());
+      if (!start_recorded(context, index, running)) {
+        // The machine cannot start processes (fork's EAGAIN, no file descriptors, an
+        // unwritable log): the points left wait for the next run rather than all fail now.
         progress.finished(index, ExitStatus{true, 1}, false);
+        cannot_start = true;
       }
     }
     if (signal != 0 && running.empty()) break;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,10 @@ std::vector<int> points_to_run(const SweepContext& context);
 // DIR/logs/NAME.log.
 std::vector<std::string> point_command(const SweepContext& context, int index);
 pid_t start_point(const SweepContext& context, int index);
+
+// start_point into `running`; false (said on stderr, and recorded as the point's failure) when
+// the process cannot be started.
+bool start_recorded(const SweepContext& context, int index, std::map<pid_t, int>& running);
 
 // Records why a point's process failed (its exit code, or the signal that killed it, and the
 // last error line of its log); nothing for a success.

@@ -79,7 +79,12 @@ std::string number_text(std::optional<double> value) {
 
 // An axis value as points.csv writes it.
 std::string axis_value(const nlohmann::json& axis, int v) {
-  return axis["texts"][static_cast<std::size_t>(v)].get<std::string>();
+  const auto i = static_cast<std::size_t>(v);
+  if (axis.contains("texts")) return axis["texts"][i].get<std::string>();
+  // A description without texts: the numbers, or the literals.
+  const nlohmann::json& number = axis["numbers"][i];
+  return number.is_number() ? fmt::format("{}", number.get<double>())
+                            : axis["values"][i].get<std::string>();
 }
 
 }  // namespace

@@ -4,9 +4,11 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -77,11 +79,21 @@ std::string file_safe(std::string text) {
 // a value (two points would be one); zipped axes may, the combinations keep the points apart.
 std::vector<std::string> labels_of(const Axis& axis, const std::string& where,
                                    bool distinct_values) {
-  const std::set<std::string> values(axis.values.begin(), axis.values.end());
-  if (distinct_values && values.size() != axis.values.size()) {
+  // Values that are one value: the same literal, or the same number (1 and 1.0, 0.1 and 1e-1).
+  auto same = [&](std::size_t i, std::size_t j) {
+    return axis.numbers[i] && axis.numbers[j] ? *axis.numbers[i] == *axis.numbers[j]
+                                              : axis.values[i] == axis.values[j];
+  };
+  std::size_t distinct_count = 0;
+  for (std::size_t i = 0; i < axis.values.size(); ++i) {
+    bool first = true;
+    for (std::size_t j = 0; j < i; ++j) first = first && !same(i, j);
+    distinct_count += first;
+  }
+  if (distinct_values && distinct_count != axis.values.size()) {
     for (std::size_t i = 0; i < axis.values.size(); ++i) {
       for (std::size_t j = i + 1; j < axis.values.size(); ++j) {
-        if (axis.values[i] == axis.values[j]) {
+        if (same(i, j)) {
           fail(
               fmt::format("{}: the value {} twice would give two points the same directory "
                           "name; give each value once",
@@ -97,7 +109,7 @@ std::vector<std::string> labels_of(const Axis& axis, const std::string& where,
       labels.push_back(file_safe(axis.numbers[i] ? fmt::format("{:.{}g}", *axis.numbers[i], digits)
                                                  : axis.texts[i]));
     }
-    if (std::set<std::string>(labels.begin(), labels.end()).size() == values.size()) {
+    if (std::set<std::string>(labels.begin(), labels.end()).size() == distinct_count) {
       return labels;
     }
   }
@@ -105,6 +117,22 @@ std::vector<std::string> labels_of(const Axis& axis, const std::string& where,
       fmt::format("{}: two of its values give the same directory name (they differ only in "
                   "characters a file name cannot hold); give values that differ otherwise",
                   where));
+}
+
+// lin = [0.6, 0.7, 3] computes 0.6499999999999999 and log = [1e-3, 1, 4] 0.009999999999999998:
+// the decimal of 15 significant digits (0.65, 0.01), what a run given the value by hand takes,
+// when it lies within a few rounding steps; the computed value otherwise.
+double decimal_meant(double value) {
+  char text[32];
+  const auto written =
+      std::to_chars(text, text + sizeof text, value, std::chars_format::general, 15);
+  double decimal = value;
+  if (written.ec != std::errc() || std::from_chars(text, written.ptr, decimal).ec != std::errc() ||
+      !std::isfinite(decimal)) {
+    return value;
+  }
+  const double steps = 4.0 * std::numeric_limits<double>::epsilon() * std::abs(value);
+  return std::abs(decimal - value) <= steps ? decimal : value;
 }
 
 // { lin = [a, b, n] } or { log = [a, b, n] }.
@@ -151,12 +179,8 @@ void read_range(const toml::table& table, Axis& axis, const std::string& where) 
     }
   }
   axis.spacing = log ? Spacing::log : Spacing::lin;
-  for (double& value : values) {
-    // The decimal a user means: lin = [0.6, 0.7, 3] computes 0.6499999999999999 and log = [1e-3,
-    // 1, 4] 0.009999999999999998; 15 significant digits give 0.65 and 0.01, what a run given
-    // those values by hand takes.
-    value = std::stod(fmt::format("{:.15g}", value));
-  }
+  // The ends are the values given; the points between them are the decimals meant.
+  for (std::size_t i = 1; i + 1 < values.size(); ++i) values[i] = decimal_meant(values[i]);
   for (double value : values) {
     axis.values.push_back(range_literal(value));
     axis.numbers.push_back(value);

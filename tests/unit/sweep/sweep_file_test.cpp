@@ -119,6 +119,9 @@ TEST(SweepFile, RangeValuesAreTheDecimalsMeant) {
   EXPECT_EQ(*sweep.axes[0].numbers[1], 0.01);
   EXPECT_EQ(*sweep.axes[0].numbers[2], 0.1);
   EXPECT_EQ(sweep.points[4].config.system.phi, 0.65);
+  // The ends stay as given, to the last digit.
+  const Sweep ends = parse("[sweep]\n\"system.phi\" = { lin = [0.6123456789012345, 0.7, 2] }\n");
+  EXPECT_EQ(*ends.axes[0].numbers[0], 0.6123456789012345);
 }
 
 TEST(SweepFile, ZippedAxesMayRepeatAValue) {
@@ -150,6 +153,8 @@ TEST(SweepFile, NamesKeepCloseValuesApart) {
   EXPECT_EQ(sweep.points[1].name, "phi=0.67002_seed=1");
   EXPECT_NE(error_of("[sweep]\n\"system.phi\" = [0.67, 0.67]\n").find("same directory"),
             std::string::npos);
+  // One number written two ways is one value.
+  EXPECT_NE(error_of("[sweep]\n\"shear.omega\" = [0.1, 1e-1]\n").find("twice"), std::string::npos);
 }
 
 TEST(SweepFile, StringAxesAndNoAxesAtAll) {
