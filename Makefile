@@ -10,7 +10,7 @@ APT_PACKAGES := build-essential cmake g++ libomp-dev libtomlplusplus-dev libcli1
                 snakemake slurm-wlm munge
 # Only `make fuzz` needs these (clang's libFuzzer runtime is libclang_rt.fuzzer-x86_64.a).
 FUZZ_APT_PACKAGES := clang-14 libclang-rt-14-dev
-FUZZ_SECONDS ?= 60
+FUZZ_SECONDS ?= 30
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 

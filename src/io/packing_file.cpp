@@ -20,7 +20,7 @@ namespace granrheo::io {
 
 namespace {
 
-constexpr FileFormat kFormat{"GRRHPACK", kPackingFormatVersion, 24, "granrheo packing file"};
+constexpr FileFormat kPackingFile{"GRRHPACK", kPackingFormatVersion, 24, "granrheo packing file"};
 constexpr std::string_view kLammpsTitle = "LAMMPS data file";
 
 // "system.packing: FILE", the start of every message (as OutputError names a file).
@@ -52,7 +52,7 @@ void visit_packing(Archive& archive, protocol::PackingSpec& spec, std::vector<do
 template <int D>
 LoadedPacking<D> parse_binary(std::string bytes, const std::string& path) {
   const std::string name = file_name(path);
-  check_file<PackingError>(kFormat, bytes, name);
+  check_file<PackingError>(kPackingFile, bytes, name);
   if (file_dimension(bytes) != static_cast<std::uint32_t>(D)) {
     fail(path, fmt::format("a {}D packing, system.dimension = {}", file_dimension(bytes), D));
   }
@@ -60,7 +60,7 @@ LoadedPacking<D> parse_binary(std::string bytes, const std::string& path) {
   loaded.path = path;
   protocol::PackingSpec spec;
   std::vector<double> box_length;
-  FieldReader<PackingError> reader(file_payload(kFormat, bytes), name);
+  FieldReader<PackingError> reader(file_payload(kPackingFile, bytes), name);
   visit_packing<FieldReader<PackingError>, D>(reader, spec, box_length, loaded.packing.relaxation,
                                               loaded.packing.particles);
   reader.finish();
@@ -392,10 +392,10 @@ std::string encode_packing(const protocol::Packing<D>& packing, const protocol::
   std::vector<double> box_length(packing.box.length.begin(), packing.box.length.end());
   protocol::FireResult relaxation = packing.relaxation;
   Particles<D> particles = packing.particles;
-  std::string bytes = begin_file(kFormat, static_cast<std::uint32_t>(D), {});
+  std::string bytes = begin_file(kPackingFile, static_cast<std::uint32_t>(D), {});
   FieldWriter writer(bytes);
   visit_packing<FieldWriter, D>(writer, keys, box_length, relaxation, particles);
-  finish_file(kFormat, bytes);
+  finish_file(kPackingFile, bytes);
   return bytes;
 }
 
@@ -407,7 +407,7 @@ void write_packing_file(const std::string& path, const protocol::Packing<D>& pac
 
 template <int D>
 LoadedPacking<D> parse_packing(std::string bytes, const std::string& path) {
-  if (has_magic(kFormat, bytes)) return parse_binary<D>(std::move(bytes), path);
+  if (has_magic(kPackingFile, bytes)) return parse_binary<D>(std::move(bytes), path);
   if (std::string_view(bytes).substr(0, kLammpsTitle.size()) == kLammpsTitle) {
     LoadedPacking<D> loaded;
     loaded.packing = parse_lammps<D>(bytes, path);
@@ -416,7 +416,7 @@ LoadedPacking<D> parse_packing(std::string bytes, const std::string& path) {
   }
   fail(path, fmt::format("neither a granrheo packing file ({} magic) nor a LAMMPS data file "
                          "(first line '{}...')",
-                         kFormat.magic, kLammpsTitle));
+                         kPackingFile.magic, kLammpsTitle));
 }
 
 template <int D>

@@ -84,9 +84,9 @@ namespace granrheo {
 namespace {
 
 #ifdef GRANRHEO_SANITIZED
-constexpr std::int64_t kGrains = 128;
+constexpr std::int64_t kBalanceGrains = 128;
 #else
-constexpr std::int64_t kGrains = 256;
+constexpr std::int64_t kBalanceGrains = 256;
 #endif
 
 constexpr double kEta = 1.0;
@@ -132,7 +132,7 @@ struct Balance {
 template <int D>
 const protocol::Packing<D>& packing() {
   static const protocol::Packing<D> prepared =
-      protocol::prepare_packing<D>(testing::paper_mix(kGrains, D == 3 ? 0.70 : 0.87, 5));
+      protocol::prepare_packing<D>(testing::paper_mix(kBalanceGrains, D == 3 ? 0.70 : 0.87, 5));
   return prepared;
 }
 

@@ -36,7 +36,7 @@ namespace {
 
 constexpr double kSide = 6.0;
 constexpr double kRate = 0.2;
-constexpr double kDt = 0.01;
+constexpr double kImageDt = 0.01;
 
 template <int D>
 struct PairSetup {
@@ -86,7 +86,7 @@ protocol::Simulation<D> make_simulation(const PairSetup<D>& s, double gamma0, bo
       [](double) { return kRate; });
   // No velocity correction: the first force evaluation sees exactly the velocities set here.
   return protocol::Simulation<D>(std::move(particles), std::move(boundary),
-                                 contact::spring_dashpot(1.0, 1.0), kDt, 0.3, 0);
+                                 contact::spring_dashpot(1.0, 1.0), kImageDt, 0.3, 0);
 }
 
 template <int D>
@@ -206,7 +206,7 @@ void expect_periodic_contact_through_each_face() {
     auto particles = testing::grains_at<D>({a, b}, {0.5, 0.5});
     protocol::Simulation<D> simulation(std::move(particles),
                                        LeesEdwards<D>::periodic(Box<D>::cube(kSide)),
-                                       contact::spring_dashpot(1.0, 1.0), kDt, 0.3, 0);
+                                       contact::spring_dashpot(1.0, 1.0), kImageDt, 0.3, 0);
     const StressSample sample = simulation.step_observed(0);
     EXPECT_DOUBLE_EQ(sample.contact_number, 1.0) << "axis " << axis;
     const Vec<D> force = acceleration_of(simulation.particles, 0);

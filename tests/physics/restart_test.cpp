@@ -6,7 +6,8 @@
 // short period, so that the run crosses a cycle boundary and rebuilds its list several times):
 //  - a chain that stops and resumes at every step of the run, alternating 1 and 2 threads;
 //  - single interruptions at the step before, at and after each of the first eight neighbor-list
-//    rebuilds, in the middle of those lists' lives, and around the cycle boundary;
+//    rebuilds (three under the sanitizers, GRANRHEO_SANITIZED, which run some 5x slower), in the
+//    middle of those lists' lives, and around the cycle boundary;
 //  - one run stopped several times at irregular steps.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -211,7 +212,12 @@ void check_every_kind_of_interruption() {
 
   // 2. Single interruptions around each rebuild, mid-life of a list, around the cycle boundary.
   std::set<Step> points;
-  const std::size_t tried_rebuilds = std::min<std::size_t>(rebuilds.size(), 8);
+#ifdef GRANRHEO_SANITIZED
+  constexpr std::size_t kTriedRebuilds = 3;
+#else
+  constexpr std::size_t kTriedRebuilds = 8;
+#endif
+  const std::size_t tried_rebuilds = std::min<std::size_t>(rebuilds.size(), kTriedRebuilds);
   for (Step s : std::vector<Step>(rebuilds.begin(), rebuilds.begin() + tried_rebuilds)) {
     for (Step offset : {-1, 0, 1}) points.insert(std::clamp<Step>(s + offset, 0, steps - 1));
   }

@@ -21,7 +21,7 @@
 namespace granrheo {
 namespace {
 
-constexpr int kGrains = 8;
+constexpr int kChainGrains = 8;
 constexpr double kSpacing = 0.95;
 constexpr double kLambda = 4.0;
 
@@ -32,8 +32,8 @@ struct RingResult {
 
 RingResult shear_free_ring(double dt, int corrections) {
   std::vector<Vec<3>> positions;
-  for (int k = 0; k < kGrains; ++k) positions.push_back({kSpacing * (k + 0.5), 2.0, 2.0});
-  auto particles = testing::grains_at<3>(positions, std::vector<double>(kGrains, 0.5));
+  for (int k = 0; k < kChainGrains; ++k) positions.push_back({kSpacing * (k + 0.5), 2.0, 2.0});
+  auto particles = testing::grains_at<3>(positions, std::vector<double>(kChainGrains, 0.5));
   // The alternating mode, 1e-6: at 3% from the limit it grows by at most ~1e4 in 200 steps, far
   // from opening a contact (overlap 0.05), or decays to ~1e-10, far above the positions'
   // round-off (~1e-15).
@@ -41,7 +41,7 @@ RingResult shear_free_ring(double dt, int corrections) {
     particles.velocity[0][i] = (particles.id[i] % 2 == 0 ? 1e-6 : -1e-6);
   }
   Box<3> box;
-  box.length = {kGrains * kSpacing, 4.0, 4.0};
+  box.length = {kChainGrains * kSpacing, 4.0, 4.0};
   protocol::Simulation<3> simulation(std::move(particles), LeesEdwards<3>::periodic(box),
                                      contact::spring_dashpot(1.0, 1.0), dt, 0.3, corrections);
   protocol::ShearRun run;
@@ -50,8 +50,8 @@ RingResult shear_free_ring(double dt, int corrections) {
   RingResult result;
   result.check = protocol::check_stability(simulation, run, 0);
 
-  std::vector<double> start(kGrains);
-  for (std::size_t i = 0; i < kGrains; ++i) {
+  std::vector<double> start(kChainGrains);
+  for (std::size_t i = 0; i < kChainGrains; ++i) {
     start[simulation.particles.id[i]] = simulation.particles.position[0][i];
   }
   // Largest |mode amplitude| over two windows of 50 steps, 100 steps apart: with an oscillating
@@ -61,9 +61,9 @@ RingResult shear_free_ring(double dt, int corrections) {
     simulation.step(n);
     const Particles<3>& p = simulation.particles;
     double amplitude = 0.0;
-    for (std::size_t i = 0; i < kGrains; ++i) {
+    for (std::size_t i = 0; i < kChainGrains; ++i) {
       const double sign = p.id[i] % 2 == 0 ? 1.0 : -1.0;
-      amplitude += sign * (p.position[0][i] - start[p.id[i]]) / kGrains;
+      amplitude += sign * (p.position[0][i] - start[p.id[i]]) / kChainGrains;
     }
     if (n >= 50 && n < 100) early = std::max(early, std::abs(amplitude));
     if (n >= 150) late = std::max(late, std::abs(amplitude));

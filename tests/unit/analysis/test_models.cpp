@@ -9,7 +9,7 @@
 namespace granrheo::analysis {
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 // The protocol at the given phases theta = omega t only (deliberately coarse sampling: gamma_E
 // must come out exact through the inserted turning points).

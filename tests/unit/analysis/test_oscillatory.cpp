@@ -9,7 +9,7 @@
 namespace granrheo::analysis {
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 // The protocol sampled at t_i = t0 + i dt with S(theta) from `stress`.
 template <class F>
