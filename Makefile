@@ -50,7 +50,7 @@ format-check: deps
 fuzz: deps
 	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(FUZZ_APT_PACKAGES)"
 	cmake --preset fuzz
-	cmake --build --preset fuzz -j $(JOBS) --target fuzz_config fuzz_checkpoint
+	cmake --build --preset fuzz -j $(JOBS) --target fuzz_config fuzz_checkpoint fuzz_packing
 	FUZZ_SECONDS=$(FUZZ_SECONDS) bash fuzz/run.sh build/fuzz
 
 # The paper's Figs. 1-3 in 3D and 2D (long: see docs/paper-reproduction.md).

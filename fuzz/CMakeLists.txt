@@ -21,3 +21,4 @@ endfunction()
 
 granrheo_add_fuzzer(config fuzz_config.cpp granrheo::io granrheo::cli)
 granrheo_add_fuzzer(checkpoint fuzz_checkpoint.cpp granrheo::io)
+granrheo_add_fuzzer(packing fuzz_packing.cpp granrheo::io)
