@@ -220,7 +220,8 @@ int model_command(const ModelOptions& options) {
       row.stress.shear_stress = series.series.S[i];
       row.stress.shear_stress_elastic = row.stress.shear_stress_dissipative = nan;
       row.stress.shear_stress_kinetic = row.stress.pressure = nan;
-      row.stress.contact_number = row.stress.elastic_energy = row.stress.kinetic_energy = nan;
+      row.stress.contact_number = row.stress.elastic_energy = row.stress.kinetic_energy =
+          row.stress.dissipation_rate = nan;
       row.network.contact_number_non_rattlers = nan;
       rows.push_back(row);
     }

@@ -58,6 +58,7 @@ struct ContactSums {
   double dissipative_xy = 0.0;     // sum r_ij,x f_dis_ij,y
   double virial_trace = 0.0;       // sum r_ij . f_ij (el + dis)
   double elastic_energy = 0.0;     // sum U(overlap)
+  double dissipation = 0.0;        // sum -f_dis v_ij: the power the dashpots take out (>= 0)
   double max_overlap_ratio = 0.0;  // largest overlap / smaller diameter of its pair
   std::uint64_t contacts = 0;      // pairs in contact
 
@@ -66,6 +67,7 @@ struct ContactSums {
     dissipative_xy += other.dissipative_xy;
     virial_trace += other.virial_trace;
     elastic_energy += other.elastic_energy;
+    dissipation += other.dissipation;
     max_overlap_ratio = std::max(max_overlap_ratio, other.max_overlap_ratio);
     contacts += other.contacts;
   }
@@ -338,7 +340,8 @@ class ContactSet {
         acceleration[d][j] -= magnitude * unit[d];
       }
       if constexpr (Observe) {
-        add_stress_terms(law, f, pair_overlap, distance, unit, own_radius, radius[j], row_sums);
+        add_stress_terms(law, f, pair_overlap, distance, normal_velocity, unit, own_radius,
+                         radius[j], row_sums);
       }
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
@@ -356,17 +359,21 @@ class ContactSet {
     return strain_rate * (contact_distance - overlap) * unit[0] * unit[1];
   }
 
-  // One contact's terms of the stress sums (paper eq. 7).
+  // One contact's terms of the stress sums (paper eq. 7) and of the dissipated power.
   template <class Law>
   static void add_stress_terms(const Law& law, const contact::NormalForce& f, double overlap,
-                               double distance, const std::array<double, D>& unit, double radius_i,
-                               double radius_j, ContactSums& sums) {
+                               double distance, double normal_velocity,
+                               const std::array<double, D>& unit, double radius_i, double radius_j,
+                               ContactSums& sums) {
     // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial.
     const double shear_factor = distance * unit[0] * unit[1];
     sums.elastic_xy += shear_factor * f.elastic;
     sums.dissipative_xy += shear_factor * f.dissipative;
     sums.virial_trace += (f.elastic + f.dissipative) * distance;
     sums.elastic_energy += law.energy(overlap);
+    // The dashpot's force -eta v_ij n_ij against the full relative velocity: eta v_ij^2, the
+    // dissipation term of the energy balance W = D + dE (tests/physics/energy_balance_test.cpp).
+    sums.dissipation -= f.dissipative * normal_velocity;
     sums.max_overlap_ratio =
         std::max(sums.max_overlap_ratio, overlap / (2.0 * std::min(radius_i, radius_j)));
   }

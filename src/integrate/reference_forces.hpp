@@ -23,6 +23,7 @@
 // as its one contact part:
 //   elastic_xy   += r_ij,x f_el n_ij,y              dissipative_xy += r_ij,x f_dis n_ij,y
 //   virial_trace += (f_el + f_dis) |r_ij|           elastic_energy += U(overlap)
+//   dissipation  -= f_dis v_ij  (= eta v_ij^2)
 //   max_overlap_ratio = max overlap / min(2R)       contacts += 1
 // The kinetic parts of `observables` are not touched (the integrator fills them).
 //
@@ -87,6 +88,7 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
         sums.dissipative_xy += r[0] * f.dissipative * normal[1];
         sums.virial_trace += (f.elastic + f.dissipative) * distance;
         sums.elastic_energy += law.energy(overlap);
+        sums.dissipation -= f.dissipative * normal_velocity;
         const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
         sums.max_overlap_ratio = std::max(sums.max_overlap_ratio, overlap / smaller_diameter);
         ++sums.contacts;

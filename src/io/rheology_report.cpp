@@ -42,7 +42,7 @@ constexpr const char* kOscillationColumns[] = {"cycles",
 
 // The time-averaged columns of a steady run (or one at rest), each as NAME_mean, NAME_stderr.
 constexpr const char* kAveragedColumns[] = {"S", "S_el", "S_dis", "S_kin", "P",
-                                            "Z", "Z_nr", "E_el",  "E_kin"};
+                                            "Z", "Z_nr", "E_el",  "E_kin", "D"};
 
 constexpr const char* kRelaxationColumns[] = {"gamma0",     "ramp_time",  "S_end_ramp",
                                               "G_end_ramp", "S_residual", "S_residual_stderr",

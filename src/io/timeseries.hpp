@@ -3,10 +3,11 @@
 // The columns are the table kTimeseriesColumns below: it drives the header, the writer, the
 // readers (parse_rows, io/timeseries_reader.hpp) and the ensemble mean, so a column cannot be
 // written under one name and read under another. Today's columns:
-//   step,t,cycle,transient,gamma,gamma_dot,S,S_el,S_dis,S_kin,P,Z,Z_nr,rattlers,E_el,E_kin
+//   step,t,cycle,transient,gamma,gamma_dot,S,S_el,S_dis,S_kin,P,Z,Z_nr,rattlers,E_el,E_kin,D
 // `transient` is 1 for rows the protocol marks transient (analysis drops them). Z is the mean
-// contact number of all grains, Z_nr that of the non-rattlers. Numbers are written with 17
-// significant digits, so the file round-trips the doubles exactly.
+// contact number of all grains, Z_nr that of the non-rattlers. E_el, E_kin (energies) and
+// D (the dashpots' dissipation rate) are sums over the box, not per grain. Numbers are written with
+// 17 significant digits, so the file round-trips the doubles exactly.
 //
 // Rows go to the file whole (io::AppendOnlyFile): after any write failure the file ends in a
 // complete row. A resumed run reopens the file cut back to the checkpoint's FileMark.
@@ -61,6 +62,7 @@ inline constexpr std::array kTimeseriesColumns{
     GRANRHEO_COLUMN("rattlers", true, rounded_mean, network.rattlers, std::size_t),
     GRANRHEO_COLUMN("E_el", false, mean, stress.elastic_energy, double),
     GRANRHEO_COLUMN("E_kin", false, mean, stress.kinetic_energy, double),
+    GRANRHEO_COLUMN("D", false, mean, stress.dissipation_rate, double),
 };
 
 #undef GRANRHEO_COLUMN

@@ -258,7 +258,8 @@ void write_timeseries(const std::string& path, const RunSeries& run) {
     row.stress.shear_stress = run.series.S[i];
     row.stress.shear_stress_elastic = row.stress.shear_stress_dissipative = nan;
     row.stress.shear_stress_kinetic = row.stress.pressure = nan;
-    row.stress.contact_number = row.stress.elastic_energy = row.stress.kinetic_energy = nan;
+    row.stress.contact_number = row.stress.elastic_energy = row.stress.kinetic_energy =
+        row.stress.dissipation_rate = nan;
     row.network.contact_number_non_rattlers = nan;
     row.network.rattlers = 0;
     writer.write(row);

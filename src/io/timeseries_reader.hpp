@@ -70,7 +70,7 @@ RunData read_run(const std::string& dir);
 analysis::Series steady_rows(const RunSeries& run);
 
 // Writes `run` as timeseries.csv (the columns of io/timeseries.hpp, through io::format_row). A
-// model only has S: the columns it does not define (S_el, S_dis, S_kin, P, Z, Z_nr, E_el, E_kin)
+// model only has S: the columns it does not define (S_el, S_dis, S_kin, P, Z, Z_nr, E_el, E_kin, D)
 // are written as "nan", so that they cannot be mistaken for data, and the integer column rattlers
 // as 0; cycle is the protocol's, as in a DEM run.
 void write_timeseries(const std::string& path, const RunSeries& run);

@@ -6,9 +6,11 @@
 // paper prints the kinetic term with 1/(2m); the factor 1/m is the one that follows from the
 // momentum flux, and the term is orders of magnitude below the contact part here.
 // Pressure:  P = (1/(d V)) [ sum_{i<j} r_ij . f_ij + sum_i m |v_i|^2 ].
-// The sign convention makes S > 0 for gamma > 0 in the elastic regime and P > 0 for repulsion.
-// The parts are added in their fixed order (tasks of the list, blocks of grains), so the result
-// is the same for any thread count.
+// Dissipation rate: D = sum_{i<j} eta v_ij^2, with the boundary's power V S gamma_dot it closes
+// the energy balance d(E_el + E_kin)/dt = V S gamma_dot - D
+// (tests/physics/energy_balance_test.cpp). The sign convention makes S > 0 for gamma > 0 in the
+// elastic regime and P > 0 for repulsion. The parts are added in their fixed order (tasks of the
+// list, blocks of grains), so the result is the same for any thread count.
 #pragma once
 
 #include <algorithm>
@@ -26,6 +28,7 @@ struct StressSample {
   double pressure = 0.0;                  // P
   double elastic_energy = 0.0;            // sum of contact energies
   double kinetic_energy = 0.0;            // sum of m |v|^2 / 2 (peculiar)
+  double dissipation_rate = 0.0;          // D: power taken out by the dashpots, sum eta v_ij^2
   double contact_number = 0.0;            // Z: mean number of contacts per grain
   double max_overlap_ratio = 0.0;         // largest overlap / smaller diameter of its pair
 };
@@ -47,6 +50,7 @@ StressSample reduce_stress(const StepObservables& parts, std::size_t grains, dou
   sample.pressure = (contact.virial_trace + kinetic.trace) / (D * volume);
   sample.elastic_energy = contact.elastic_energy;
   sample.kinetic_energy = 0.5 * kinetic.trace;
+  sample.dissipation_rate = contact.dissipation;
   sample.max_overlap_ratio = contact.max_overlap_ratio;
   // Each contact counts for both of its grains.
   sample.contact_number =

@@ -126,7 +126,12 @@ struct Balance {
   double work = 0.0;         // W = V int S gamma_dot dt
   double dissipation = 0.0;  // D = int sum eta v_ij^2 dt
   double stored = 0.0;       // dE = E(t_end) - E(0)
+  // D from the engine's own dissipation rate (StressSample::dissipation_rate, the D column of
+  // timeseries.csv): the dashpots' -f_dis v_ij at the velocity they were fed, v*_n, which
+  // differs from v_n at O(dt^2) (header), so it must close the balance as well.
+  double engine_dissipation = 0.0;
   double residual() const { return work - dissipation - stored; }
+  double engine_residual() const { return work - engine_dissipation - stored; }
 };
 
 template <int D>
@@ -175,7 +180,8 @@ Balance run_balance(const StrainHistory& history, double dt) {
   const double volume = simulation.boundary.box().volume();
   const Step steps = static_cast<Step>(std::llround(history.duration / dt));
   Balance balance;
-  double previous_power = 0.0, previous_dissipation = 0.0, initial_energy = 0.0;
+  double previous_power = 0.0, previous_dissipation = 0.0, previous_engine = 0.0;
+  double initial_energy = 0.0;
   for (Step n = 0; n <= steps; ++n) {
     const StressSample sample = simulation.step_observed(n);
     const double power = volume * sample.shear_stress * simulation.boundary.strain_rate();
@@ -186,14 +192,17 @@ Balance run_balance(const StrainHistory& history, double dt) {
     } else {
       balance.work += 0.5 * dt * (previous_power + power);
       balance.dissipation += 0.5 * dt * (previous_dissipation + dissipation);
+      balance.engine_dissipation += 0.5 * dt * (previous_engine + sample.dissipation_rate);
     }
     if (n == steps) balance.stored = energy - initial_energy;
     previous_power = power;
     previous_dissipation = dissipation;
+    previous_engine = sample.dissipation_rate;
   }
   std::cout << "[energy-balance] " << D << "D " << history.name << " dt=" << dt
             << " W=" << balance.work << " D=" << balance.dissipation << " dE=" << balance.stored
-            << " R=" << balance.residual() << " R/W=" << balance.residual() / balance.work << "\n";
+            << " R=" << balance.residual() << " R/W=" << balance.residual() / balance.work
+            << " engine R/W=" << balance.engine_residual() / balance.work << "\n";
   return balance;
 }
 
@@ -201,14 +210,17 @@ template <int D>
 void expect_second_order_balance(const StrainHistory& history) {
   ASSERT_TRUE(packing<D>().relaxation.converged);
   const std::vector<double> dts = {0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625};
-  std::vector<double> residuals;
+  std::vector<double> residuals, engine_residuals;
   for (double dt : dts) {
     const Balance balance = run_balance<D>(history, dt);
     ASSERT_GT(balance.work, 0.0);
     const double relative = std::abs(balance.residual()) / balance.work;
+    const double engine_relative = std::abs(balance.engine_residual()) / balance.work;
     // The dt^2 envelope (header): above the largest measured |R| / (W dt^2), 0.54.
     EXPECT_LT(relative, dt * dt) << "dt = " << dt;
+    EXPECT_LT(engine_relative, dt * dt) << "dt = " << dt;
     residuals.push_back(relative);
+    engine_residuals.push_back(engine_relative);
   }
   for (std::size_t k = 0; k + 1 < dts.size(); ++k) {
     const double ratio = residuals[k] / residuals[k + 1];
@@ -222,6 +234,7 @@ void expect_second_order_balance(const StrainHistory& history) {
   }
   // The absolute bound at the smallest dt (header): 2.5 times the largest measured, 5.9e-6.
   EXPECT_LT(residuals.back(), 1.5e-5);
+  EXPECT_LT(engine_residuals.back(), 1.5e-5);
 }
 
 TEST(EnergyBalance, Oscillatory3D) { expect_second_order_balance<3>(oscillatory()); }

@@ -50,8 +50,8 @@ std::vector<Row> read_rows(const fs::path& csv) {
     std::vector<std::string> f;
     std::stringstream fields(line);
     for (std::string field; std::getline(fields, field, ',');) f.push_back(field);
-    EXPECT_EQ(f.size(), 16u) << line;
-    if (f.size() != 16u) break;
+    EXPECT_EQ(f.size(), granrheo::io::kTimeseriesColumns.size()) << line;
+    if (f.size() != granrheo::io::kTimeseriesColumns.size()) break;
     // step,t,cycle,transient,gamma,gamma_dot,S,...
     rows.push_back(
         {std::stod(f[1]), std::stod(f[4]), std::stod(f[5]), std::stod(f[6]), f[3] == "1"});
@@ -273,7 +273,9 @@ TEST_P(CliReadBadInput, OneLineExitTwo) {
   const std::string command = GetParam();
   const std::vector<std::pair<std::string, std::string>> cases{
       {command + " /nonexistent/run", "/nonexistent/run: no such directory"},
-      {command + " " + broken.string(), "timeseries.csv:3: expected 16 fields"},
+      {command + " " + broken.string(),
+       "timeseries.csv:3: expected " + std::to_string(granrheo::io::kTimeseriesColumns.size()) +
+           " fields"},
       {command + " " + mismatched.string(), "timeseries.csv:3: gamma = "},
   };
   for (const auto& [arguments, expected] : cases) {

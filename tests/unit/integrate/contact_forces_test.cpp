@@ -175,7 +175,8 @@ Comparison compare(const KernelResult<D>& fast, const KernelResult<D>& slow, con
         std::max(c.observables, relative(std::abs(f.*member - s.*member), scales.moment));
   }
   // A sum of positive terms and a maximum, relative to their own size.
-  for (const auto member : {&ContactSums::elastic_energy, &ContactSums::max_overlap_ratio}) {
+  for (const auto member :
+       {&ContactSums::elastic_energy, &ContactSums::dissipation, &ContactSums::max_overlap_ratio}) {
     c.observables =
         std::max(c.observables, relative(std::abs(f.*member - s.*member), std::abs(s.*member)));
   }

@@ -26,11 +26,12 @@ TEST(ReduceStress, SumsThePartsWithTheDocumentedSigns) {
   const std::array<double, 3> dissipative_xy = {0.02, 0.01, 0.0};  // sum 0.03
   const std::array<double, 3> virial = {0.5, 0.25, 0.25};          // sum 1.0
   const std::array<double, 3> energy = {0.01, 0.02, 0.03};
-  const std::array<std::uint64_t, 3> contacts = {3, 4, 5};  // 12 pairs
+  const std::array<double, 3> dissipation = {0.004, 0.0, 0.002};  // sum 0.006
+  const std::array<std::uint64_t, 3> contacts = {3, 4, 5};        // 12 pairs
   const std::array<double, 3> overlap_ratio = {0.01, 0.07, 0.03};
   for (std::size_t k = 0; k < 3; ++k) {
-    g.contact_parts[k] = {elastic_xy[k], dissipative_xy[k], virial[k],
-                          energy[k],     overlap_ratio[k],  contacts[k]};
+    g.contact_parts[k] = {elastic_xy[k],  dissipative_xy[k], virial[k],  energy[k],
+                          dissipation[k], overlap_ratio[k],  contacts[k]};
   }
   g.kinetic_parts = {{-0.004, 0.1}, {0.001, 0.2}, {0.0, 0.3}};  // sums -0.003 and 0.6
   const double volume = 8.0;
@@ -43,7 +44,8 @@ TEST(ReduceStress, SumsThePartsWithTheDocumentedSigns) {
   EXPECT_NEAR(s.pressure, (1.0 + 0.6) / (2.0 * 8.0), 1e-15);
   EXPECT_NEAR(s.kinetic_energy, 0.3, 1e-15);
   EXPECT_NEAR(s.elastic_energy, 0.06, 1e-15);
-  EXPECT_DOUBLE_EQ(s.contact_number, 4.0);  // 2 * 12 / 6
+  EXPECT_NEAR(s.dissipation_rate, 0.006, 1e-15);  // a sum over the box, not divided by V
+  EXPECT_DOUBLE_EQ(s.contact_number, 4.0);        // 2 * 12 / 6
   EXPECT_DOUBLE_EQ(s.max_overlap_ratio, 0.07);
   // the 3D pressure divides by 3 instead of 2
   EXPECT_NEAR(reduce_stress<3>(g, grains, volume).pressure, 1.6 / 24.0, 1e-15);
