@@ -144,6 +144,9 @@ int main(int argc, char** argv) {
                         "Run point I alone in this process (for job arrays and workflow engines)");
   sweep_app->add_flag("--dry-run", sweep.dry_run,
                       "Print each point's status and length; write nothing");
+  sweep_app->add_option("--packings", sweep.packings_dir,
+                        "Where the prepared packings are kept and shared (default DIR/packings); "
+                        "sweeps of the same systems can share one");
   sweep_app->add_flag("--quiet", sweep.quiet, "No progress or messages on stderr");
 
   granrheo::cli::CollectOptions collect;

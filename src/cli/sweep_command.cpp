@@ -159,11 +159,12 @@ std::string packing_name(const io::Config& config) {
                      config.system.n, config.system.phi, config.system.seed, hash);
 }
 
-// DIR/packings/NAME: prepared by the first point that needs it, under a lock, while the other
-// points that need it wait; returns its absolute path.
+// PACKINGS/NAME (DIR/packings unless --packings): prepared by the first point that needs it,
+// under a lock, while the other points that need it, of this sweep or another that shares the
+// store, wait; returns its absolute path.
 std::string shared_packing(const SweepContext& context, const io::Config& config,
                            const std::function<void(const std::string&)>& say) {
-  const fs::path dir = context.dir / "packings";
+  const fs::path& dir = context.packings;
   fs::create_directories(dir);
   const fs::path file = fs::absolute(dir / packing_name(config));
   const WaitedLock lock(file.string() + ".lock");
@@ -338,7 +339,9 @@ std::vector<std::string> point_command(const SweepContext& context, int index) {
           "--point",
           std::to_string(index),
           "--threads",
-          std::to_string(context.threads)};
+          std::to_string(context.threads),
+          "--packings",
+          context.packings.string()};
 }
 
 pid_t start_point(const SweepContext& context, int index) {
@@ -552,6 +555,8 @@ int sweep_command(const SweepOptions& options) {
     context.dir = fs::absolute(options.output_dir.value_or(default_output_dir(options.sweep_path)))
                       .lexically_normal();
     if (!context.dir.has_filename()) context.dir = context.dir.parent_path();  // "r/"
+    context.packings = options.packings_dir ? fs::absolute(*options.packings_dir).lexically_normal()
+                                            : context.dir / "packings";
     context.threads = options.threads;
     context.quiet = options.quiet;
     context.sweep = sweep::load_sweep(options.sweep_path, context.dir.string());

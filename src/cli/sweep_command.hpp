@@ -10,12 +10,13 @@ namespace granrheo::cli {
 
 struct SweepOptions {
   std::string sweep_path;
-  std::optional<std::string> output_dir;  // default runs/<the sweep file's stem>
-  int jobs = 0;                           // points at once; 0: the cores / threads
-  int threads = 1;                        // OpenMP threads of each point
-  bool list = false;                      // print the points, run nothing
-  std::optional<int> point;               // run this point alone, in this process
-  bool dry_run = false;                   // say what would run, write nothing
+  std::optional<std::string> output_dir;    // default runs/<the sweep file's stem>
+  std::optional<std::string> packings_dir;  // prepared packings; default DIR/packings
+  int jobs = 0;                             // points at once; 0: the cores / threads
+  int threads = 1;                          // OpenMP threads of each point
+  bool list = false;                        // print the points, run nothing
+  std::optional<int> point;                 // run this point alone, in this process
+  bool dry_run = false;                     // say what would run, write nothing
   bool quiet = false;
 };
 

@@ -30,6 +30,9 @@ inline constexpr int kForwardedStop = SIGUSR1;
 struct SweepContext {
   sweep::Sweep sweep;
   std::filesystem::path dir;
+  // Where the prepared packings are kept (DIR/packings, or --packings: one store that several
+  // sweeps of the same systems share).
+  std::filesystem::path packings;
   std::string sweep_path;
   int threads = 1;
   bool quiet = false;

@@ -96,14 +96,24 @@ TEST(SweepCli, TwoJobsAndPointsRunAloneGiveTheSameBits) {
   const fs::path sweep = write_sweep("small", kSmallSweep);
   const fs::path pooled = scratch("granrheo_sweep_cli", "pooled");
   const fs::path alone = scratch("granrheo_sweep_cli", "alone");
+  const fs::path store = scratch("granrheo_sweep_cli", "store");
   const CliResult pool =
       granrheo("sweep " + sweep.string() + " --jobs 2 --quiet --out " + pooled.string());
   ASSERT_EQ(pool.exit_code, 0) << pool.stderr_text;
+  // The points alone keep their packings in a store of their own (--packings).
   for (int i = 0; i < 4; ++i) {
-    const CliResult point = granrheo("sweep " + sweep.string() + " --quiet --out " +
-                                     alone.string() + " --point " + std::to_string(i));
+    const CliResult point =
+        granrheo("sweep " + sweep.string() + " --quiet --out " + alone.string() + " --point " +
+                 std::to_string(i) + " --packings " + store.string());
     ASSERT_EQ(point.exit_code, 0) << point.stderr_text;
   }
+  EXPECT_FALSE(fs::exists(alone / "packings"));
+  // Another sweep directory with the same store prepares nothing.
+  const fs::path reuse = scratch("granrheo_sweep_cli", "reuse");
+  const CliResult reused = granrheo("sweep " + sweep.string() + " --out " + reuse.string() +
+                                    " --point 0 --packings " + store.string());
+  ASSERT_EQ(reused.exit_code, 0) << reused.stderr_text;
+  EXPECT_EQ(reused.stderr_text.find("sweep: prepared"), std::string::npos) << reused.stderr_text;
   ASSERT_EQ(granrheo("collect --quiet " + alone.string()).exit_code, 0);
   const std::vector<std::string> names = point_names(pooled);
   ASSERT_EQ(names.size(), 4u);
@@ -116,11 +126,13 @@ TEST(SweepCli, TwoJobsAndPointsRunAloneGiveTheSameBits) {
   EXPECT_EQ(physics_of_table(pooled / "sweep.csv"), physics_of_table(alone / "sweep.csv"));
 
   // Points of one seed share one packing, prepared once: 2 packings for 4 points.
-  int packings = 0;
-  for (const auto& entry : fs::directory_iterator(pooled / "packings")) {
-    packings += entry.path().extension() == ".packing";
+  for (const fs::path& packings : {pooled / "packings", store}) {
+    int count = 0;
+    for (const auto& entry : fs::directory_iterator(packings)) {
+      count += entry.path().extension() == ".packing";
+    }
+    EXPECT_EQ(count, 2) << packings;
   }
-  EXPECT_EQ(packings, 2);
   const std::string summary = read_file(pooled / "points" / names[0] / "summary.json");
   EXPECT_NE(summary.find("\"packing\": \"" + fs::absolute(pooled).string() + "/packings/"),
             std::string::npos)
@@ -145,6 +157,8 @@ TEST(SweepCli, TwoJobsAndPointsRunAloneGiveTheSameBits) {
   EXPECT_EQ(read_file(pooled / "points" / names[0] / "timeseries.csv"), before);
   fs::remove_all(pooled);
   fs::remove_all(alone);
+  fs::remove_all(store);
+  fs::remove_all(reuse);
   fs::remove_all(by_hand);
 }
 
