@@ -14,7 +14,8 @@ FUZZ_SECONDS ?= 30
 JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
-.PHONY: deps build run test asan-test format-check bench paper fig2 protocols jamming fuzz clean
+.PHONY: deps build run test asan-test format-check bench paper fig2 protocols jamming validation \
+        rheology fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -68,6 +69,15 @@ protocols: build
 # The jamming point of the 3D mixture, 8 packings per phi (docs/jamming.md); resumes.
 jamming: build
 	bash scripts/jamming.sh
+
+# Linear modulus, softening strain and flow-curve scaling across jamming (docs/rheology.md);
+# resumes.
+rheology: build
+	bash scripts/rheology.sh
+
+# Time step, system size, cycle-to-cycle drift and energy balance (docs/validation.md); resumes.
+validation: build
+	bash scripts/validation.sh
 
 bench: build
 	./build/release/bench/bench_engine

@@ -5,7 +5,8 @@
 # docs/figures/jamming-3d.png. Prints the wall time.
 #
 # Environment: JAMMING_DIR (runs/jamming), GRANRHEO_BIN (build/release/src/cli/granrheo),
-# JOBS (points at once; default: the cores).
+# JOBS (points at once; default: the cores), PACKINGS (runs/packings: the prepared packings,
+# shared with the other studies: granrheo sweep --packings).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${GRANRHEO_BIN:-build/release/src/cli/granrheo}
@@ -13,7 +14,8 @@ out=${JAMMING_DIR:-runs/jamming}
 start=$(date +%s)
 jobs=()
 [ -n "${JOBS:-}" ] && jobs=(--jobs "$JOBS")
-"$bin" sweep studies/jamming/phi-j-3d.toml --out "$out/phi-j-3d" "${jobs[@]}"
+"$bin" sweep studies/jamming/phi-j-3d.toml --out "$out/phi-j-3d" \
+  --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
 /usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d"
 mkdir -p docs/figures
 cp "$out/phi-j-3d/jamming.png" docs/figures/jamming-3d.png

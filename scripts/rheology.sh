@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The jamming rheology of the paper's 3D mixture (docs/rheology.md): the sweeps
+# studies/rheology/amplitude-3d.toml and linear-3d.toml (G' and G'' against gamma0 at six
+# densities, down to the linear regime), low-frequency-3d.toml (the same at omega ten times
+# lower) and flow-curves-3d.toml (steady shear over four decades of rate at eight densities),
+# each resumed where an earlier run left it, then scripts/rheology_fit.py on them and the
+# figures docs/figures/rheology-{amplitude,flow}.png. Prints the wall time.
+#
+# Environment: RHEOLOGY_DIR (runs/rheology), GRANRHEO_BIN (build/release/src/cli/granrheo),
+# JOBS (points at once; default: the cores), PACKINGS (runs/packings: the prepared packings,
+# shared with the other studies: granrheo sweep --packings).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=${GRANRHEO_BIN:-build/release/src/cli/granrheo}
+out=${RHEOLOGY_DIR:-runs/rheology}
+start=$(date +%s)
+jobs=()
+[ -n "${JOBS:-}" ] && jobs=(--jobs "$JOBS")
+for study in amplitude-3d linear-3d low-frequency-3d flow-curves-3d; do
+  "$bin" sweep "studies/rheology/$study.toml" --out "$out/$study" \
+    --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
+done
+/usr/bin/python3 scripts/rheology_fit.py amplitude "$out/amplitude-3d" "$out/linear-3d" \
+  --low "$out/low-frequency-3d"
+/usr/bin/python3 scripts/rheology_fit.py flow "$out/flow-curves-3d"
+mkdir -p docs/figures
+cp "$out/amplitude-3d/rheology-amplitude.png" docs/figures/rheology-amplitude.png
+cp "$out/flow-curves-3d/rheology-flow.png" docs/figures/rheology-flow.png
+echo "make rheology: $(($(date +%s) - start)) s"
