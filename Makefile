@@ -66,7 +66,8 @@ fig2: build
 protocols: build
 	bash scripts/protocols.sh
 
-# The jamming point of the 3D mixture, 8 packings per phi (docs/jamming.md); resumes.
+# The jamming point in 3D (N = 4000, 16000) and 2D, 8 packings per phi (docs/jamming.md);
+# resumes.
 jamming: build
 	bash scripts/jamming.sh
 

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The jamming point of the paper's 3D mixture (docs/jamming.md): the sweep
-# studies/jamming/phi-j-3d.toml (P and Z at rest against phi, 8 packings per phi, N = 4000),
-# resumed where an earlier run left it, then the fits of scripts/jamming_fit.py and the figure
-# docs/figures/jamming-3d.png. Prints the wall time.
+# The jamming point of the paper's mixture (docs/jamming.md): P and Z at rest against phi,
+# 8 packings per phi, from the sweeps of studies/jamming/ (each resumed where an earlier run left
+# it): 3D at N = 4000 (phi-j-3d.toml with phi-j-3d-near.toml, close above phi_J, fitted
+# together), 3D at N = 16000 (phi-j-3d-16000.toml) and 2D at N = 4000 (phi-j-2d.toml); then the
+# fits of scripts/jamming_fit.py and the figures docs/figures/jamming-{3d,3d-16000,2d}.png.
+# Prints the wall time.
 #
 # Environment: JAMMING_DIR (runs/jamming), GRANRHEO_BIN (build/release/src/cli/granrheo),
 # JOBS (points at once; default: the cores), PACKINGS (runs/packings: the prepared packings,
@@ -14,9 +16,15 @@ out=${JAMMING_DIR:-runs/jamming}
 start=$(date +%s)
 jobs=()
 [ -n "${JOBS:-}" ] && jobs=(--jobs "$JOBS")
-"$bin" sweep studies/jamming/phi-j-3d.toml --out "$out/phi-j-3d" \
-  --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
-/usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d"
+for study in phi-j-3d phi-j-3d-near phi-j-2d phi-j-3d-16000; do
+  "$bin" sweep "studies/jamming/$study.toml" --out "$out/$study" \
+    --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
+done
 mkdir -p docs/figures
+/usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d" "$out/phi-j-3d-near"
 cp "$out/phi-j-3d/jamming.png" docs/figures/jamming-3d.png
+for study in phi-j-3d-16000 phi-j-2d; do
+  /usr/bin/python3 scripts/jamming_fit.py "$out/$study"
+  cp "$out/$study/jamming.png" "docs/figures/jamming-${study#phi-j-}.png"
+done
 echo "make jamming: $(($(date +%s) - start)) s"
