@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """The jamming point and exponents of a sweep over phi at rest.
 
-Reads DIR/sweep.csv of a `granrheo sweep` over system.phi at rest (shear.gamma0 = 0, e.g.
+Reads DIR/sweep.csv of one or more `granrheo sweep`s over system.phi at rest (merged: the
+points of every DIR, which must share the dimension; a phi and seed done in several counts once,
+with the last DIR's point) (shear.gamma0 = 0, e.g.
 studies/jamming/phi-j-3d.toml): per packing, its pressure P_mean and contact number without
 rattlers Z_nr_mean. Fits, on the means over the packings at each phi that is jammed (every
 packing with P above --floor):
@@ -14,11 +16,10 @@ packing with P above --floor):
 
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
 resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
-DIR/jamming-fit.json and the figure DIR/jamming.png (and .pdf).
+DIR/jamming-fit.json and the figure DIR/jamming.png (and .pdf), DIR the first one given.
 """
 
 import argparse
-import csv
 import json
 import math
 import pathlib
@@ -26,33 +27,42 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import sweep_table  # noqa: E402  (the one reader of a collected sweep)
+
 
 def fail(message):
     print(f"jamming_fit.py: error: {message}", file=sys.stderr)
     sys.exit(2)
 
 
-def read_packings(root):
-    try:
-        with open(root / "sweep.csv", newline="") as handle:
-            rows = list(csv.DictReader(handle))
-        description = json.loads((root / "sweep.json").read_text())
-    except (OSError, ValueError) as error:
-        fail(f"{root}: not a collected sweep ({error})")
-    for column in ("system.phi", "P_mean", "Z_nr_mean"):
-        if rows and column not in rows[0]:
-            fail(f"{root}/sweep.csv has no column {column}: a sweep over system.phi at rest?")
-    dimension = 3
-    for line in description.get("base_config", "").splitlines():
-        if line.strip().startswith("dimension"):
-            dimension = int(line.split("=")[1])
+def read_packings(roots):
+    dimensions = set()
     by_phi = {}
-    for row in rows:
-        if row["status"] != "done":
-            continue
-        by_phi.setdefault(float(row["system.phi"]), []).append(
-            (float(row["P_mean"]), float(row["Z_nr_mean"])))
-    return dimension, {phi: np.array(v) for phi, v in sorted(by_phi.items())}
+    for root in roots:
+        rows = sweep_table.done_points(root)
+        try:
+            description = json.loads((root / "sweep.json").read_text())
+        except (OSError, ValueError) as error:
+            fail(f"{root}: not a collected sweep ({error})")
+        for column in ("system.phi", "P_mean", "Z_nr_mean"):
+            if rows and column not in rows[0]:
+                fail(f"{root}/sweep.csv has no column {column}: a sweep over system.phi at rest?")
+        dimension = 3
+        for line in description.get("base_config", "").splitlines():
+            if line.strip().startswith("dimension"):
+                dimension = int(line.split("=")[1])
+        dimensions.add(dimension)
+        # By seed: the sweeps share the packing store, so the same (phi, seed) in two of them
+        # is the same packing, to be counted once (the later sweep's point).
+        for row in rows:
+            by_phi.setdefault(float(row["system.phi"]), {})[int(row["seed"])] = (
+                float(row["P_mean"]), float(row["Z_nr_mean"]))
+    if len(dimensions) > 1:
+        fail("the sweeps given are of different dimensions")
+    dimension = dimensions.pop() if dimensions else 3
+    return dimension, {phi: np.array([by_seed[seed] for seed in sorted(by_seed)])
+                       for phi, by_seed in sorted(by_phi.items())}
 
 
 def power_fit(phis, values, weights, phi_j_max):
@@ -102,15 +112,17 @@ def fits(dimension, by_phi, floor):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("dir", metavar="DIR", help="granrheo sweep directory (collected)")
+    parser.add_argument("dirs", metavar="DIR", nargs="+",
+                        help="granrheo sweep directories (collected), merged")
     parser.add_argument("--floor", type=float, default=1e-9,
                         help="a packing with P above this is jammed (default 1e-9)")
     parser.add_argument("--bootstrap", type=int, default=200,
                         help="bootstrap resamplings of the packings (default 200)")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
-    root = pathlib.Path(args.dir)
-    dimension, by_phi = read_packings(root)
+    roots = [pathlib.Path(d) for d in args.dirs]
+    root = roots[0]
+    dimension, by_phi = read_packings(roots)
     if not by_phi:
         fail(f"{root}: no point is done")
     result = fits(dimension, by_phi, args.floor)
