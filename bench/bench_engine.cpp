@@ -137,10 +137,10 @@ void BM_ContactForces(benchmark::State& state, double phi) {
   StepObservables observables;
   ContactSet<D> contacts;  // the caller's scratch, kept between calls as the integrator keeps it
   const double strain_rate = simulation.boundary.strain_rate();
+  const auto& law = std::get<contact::SpringDashpot>(simulation.law());
   for (auto _ : state) {
-    compute_contact_forces<Observe>(grains, velocity, simulation.list, strain_rate,
-                                    simulation.integrator.law(), acceleration,
-                                    Observe ? &observables : nullptr, contacts);
+    compute_contact_forces<Observe>(grains, velocity, simulation.list, strain_rate, law,
+                                    acceleration, Observe ? &observables : nullptr, contacts);
     benchmark::ClobberMemory();
   }
   const double iterations = static_cast<double>(state.iterations());

@@ -130,8 +130,7 @@ nlohmann::json run_benchmark(const Options& options) {
 
   protocol::ShearRun run;
   run.dt = 0.2;
-  run.k = 1.0;
-  run.eta = 1.0;
+  run.law = contact::spring_dashpot(1.0, 1.0);
   run.skin = 0.3;
   // total_steps rounds the cycles up to whole steps: half a step short gives exactly `steps`.
   const double omega = 1e-2;

@@ -17,8 +17,7 @@ protocol::ShearRun shear_run(const io::Config& config) {
   protocol::ShearRun run;
   run.strain = io::strain_protocol(config.shear);
   run.dt = config.integrator.dt;
-  run.k = config.contact.k;
-  run.eta = config.contact.eta;
+  run.law = contact::make_law(config.contact.law, config.contact.k, config.contact.eta);
   run.skin = config.neighbor.skin;
   run.velocity_corrections = static_cast<int>(config.integrator.velocity_corrections);
   run.output_every = config.output.every;
@@ -138,6 +137,7 @@ protocol::PackingSpec packing_spec(const io::Config& config, int sample) {
   spec.phi = config.system.phi;
   spec.seed = config.system.seed + static_cast<std::uint64_t>(sample);
   spec.k = config.contact.k;
+  spec.law = config.contact.law;
   spec.skin = config.neighbor.skin;
   spec.fire.force_tolerance = config.preparation.force_tolerance;
   spec.fire.max_iterations = config.preparation.max_iterations;

@@ -9,12 +9,16 @@
 // restitution coefficient e = exp(-pi eta / sqrt(2 m k - eta^2)) = exp(-pi) at m = k = eta = 1.
 #pragma once
 
+#include "contact/contact_record.hpp"
+
 namespace granrheo::contact {
 
 struct LinearDashpot {
   double eta = 1.0;
 
-  double force(double normal_velocity) const { return -eta * normal_velocity; }
+  double force(const ContactRecord& c) const { return -eta * c.normal_velocity; }
+  // -dF/d(normal velocity) = eta for every contact: it pairs with a spring of mode weight 1.
+  double damping_scale() const { return eta; }
 };
 
 }  // namespace granrheo::contact

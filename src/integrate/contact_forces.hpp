@@ -118,7 +118,8 @@ class ContactSet {
 
   // The same for grains at rest in a box at rest (FIRE): every normal velocity is zero, so the
   // velocities are not read; the forces have the same bits as find_and_apply's with zero
-  // velocities and strain rate (the dashpot's -eta * 0 adds a zero to a positive elastic force).
+  // velocities and strain rate (a dashpot's force at zero velocity is a zero added to a
+  // positive elastic force).
   template <class Law>
   void find_and_apply_at_rest(const Particles<D>& particles, const VerletList<D>& list,
                               const Law& law, MutableArrays<D> acceleration) {
@@ -185,14 +186,14 @@ class ContactSet {
     for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) visit(partner_[c]);
   }
 
-  // visit(i, j, n_ij) for every contact, each once, row by row (stability analysis).
+  // visit(i, j, n_ij, overlap) for every contact, each once, row by row (stability analysis).
   template <class ContactVisitor>
   void for_each_contact(std::size_t grains, ContactVisitor&& visit) const {
     std::array<double, D> unit;
     for (std::size_t i = 0; i < grains; ++i) {
       for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
         for (int d = 0; d < D; ++d) unit[d] = normal_[d][c];
-        visit(static_cast<std::uint32_t>(i), partner_[c], unit);
+        visit(static_cast<std::uint32_t>(i), partner_[c], unit, overlap_[c]);
       }
     }
   }
@@ -333,16 +334,15 @@ class ContactSet {
           normal_velocity += (own_velocity[d] - velocity[d][j]) * unit[d];
         }
       }
-      const contact::NormalForce f = law.evaluate(pair_overlap, normal_velocity);
+      const contact::ContactRecord record{pair_overlap, distance, own_radius, radius[j],
+                                          normal_velocity};
+      const contact::NormalForce f = law.evaluate(record);
       const double magnitude = (f.elastic + f.dissipative) * inverse_mass;
       for (int d = 0; d < D; ++d) {
         force[d] += magnitude * unit[d];
         acceleration[d][j] -= magnitude * unit[d];
       }
-      if constexpr (Observe) {
-        add_stress_terms(law, f, pair_overlap, distance, normal_velocity, unit, own_radius,
-                         radius[j], row_sums);
-      }
+      if constexpr (Observe) add_stress_terms(law, f, record, unit, row_sums);
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
     if constexpr (Observe) {
@@ -361,21 +361,21 @@ class ContactSet {
 
   // One contact's terms of the stress sums (paper eq. 7) and of the dissipated power.
   template <class Law>
-  static void add_stress_terms(const Law& law, const contact::NormalForce& f, double overlap,
-                               double distance, double normal_velocity,
-                               const std::array<double, D>& unit, double radius_i, double radius_j,
+  static void add_stress_terms(const Law& law, const contact::NormalForce& f,
+                               const contact::ContactRecord& c, const std::array<double, D>& unit,
                                ContactSums& sums) {
     // r_x f_y = |r| n_x n_y |f|: the shear component of the pair virial.
-    const double shear_factor = distance * unit[0] * unit[1];
+    const double shear_factor = c.distance * unit[0] * unit[1];
     sums.elastic_xy += shear_factor * f.elastic;
     sums.dissipative_xy += shear_factor * f.dissipative;
-    sums.virial_trace += (f.elastic + f.dissipative) * distance;
-    sums.elastic_energy += law.energy(overlap);
-    // The dashpot's force -eta v_ij n_ij against the full relative velocity: eta v_ij^2, the
-    // dissipation term of the energy balance W = D + dE (tests/physics/energy_balance_test.cpp).
-    sums.dissipation -= f.dissipative * normal_velocity;
+    sums.virial_trace += (f.elastic + f.dissipative) * c.distance;
+    sums.elastic_energy += law.energy(c);
+    // The dashpot's force f_dis n_ij against the full relative velocity: -f_dis v_ij (eta v_ij^2
+    // for the linear dashpot), the dissipation term of the energy balance W = D + dE
+    // (tests/physics/energy_balance_test.cpp).
+    sums.dissipation -= f.dissipative * c.normal_velocity;
     sums.max_overlap_ratio =
-        std::max(sums.max_overlap_ratio, overlap / (2.0 * std::min(radius_i, radius_j)));
+        std::max(sums.max_overlap_ratio, c.overlap / (2.0 * std::min(c.radius_i, c.radius_j)));
   }
 
   // Zeroes `values`, then runs body(task) for every task of `list`, phase after phase. With

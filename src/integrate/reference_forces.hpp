@@ -16,8 +16,9 @@
 //              streaming velocity gamma_dot y e_x differs by gamma_dot r_ij,y between i and j;
 //              across the boundary r_ij,y contains the period L_y, which is the image's
 //              velocity shift gamma_dot L_y)
-//   f_el     = law.elastic part = k overlap               (paper eq. 1, positive = repulsive)
-//   f_dis    = law.damping part = -eta v_ij               (paper eq. 2)
+//   f_el     = law's elastic part (k overlap for the linear law, paper eq. 1; positive =
+//              repulsive)
+//   f_dis    = law's damping part (-eta v_ij for the linear law, paper eq. 2)
 //   force on i += (f_el + f_dis) n_ij,  acceleration_i = force_i / m
 // and, when `observables` is given, the sums of paper eq. (7) over the pairs, each once (i < j),
 // as its one contact part:
@@ -79,7 +80,9 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
       const double normal_velocity = dot<D>(relative_velocity, normal);
 
       const double overlap = contact_distance - distance;
-      const contact::NormalForce f = law.evaluate(overlap, normal_velocity);  // eqs. 1-2
+      const contact::ContactRecord record{overlap, distance, particles.radius[i],
+                                          particles.radius[j], normal_velocity};
+      const contact::NormalForce f = law.evaluate(record);  // the law's formula (eqs. 1-2)
       for (int d = 0; d < D; ++d) force[d] += (f.elastic + f.dissipative) * normal[d];
 
       if (j > i) {
@@ -87,7 +90,7 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
         sums.elastic_xy += r[0] * f.elastic * normal[1];
         sums.dissipative_xy += r[0] * f.dissipative * normal[1];
         sums.virial_trace += (f.elastic + f.dissipative) * distance;
-        sums.elastic_energy += law.energy(overlap);
+        sums.elastic_energy += law.energy(record);
         sums.dissipation -= f.dissipative * normal_velocity;
         const double smaller_diameter = 2.0 * std::min(particles.radius[i], particles.radius[j]);
         sums.max_overlap_ratio = std::max(sums.max_overlap_ratio, overlap / smaller_diameter);

@@ -2,11 +2,14 @@
 //
 // Linearised about a configuration, the normal spring-dashpot contacts (paper eqs. 1-2) give
 //   m d^2x/dt^2 = -k L x - eta L dx/dt,
-//   L = sum over contacts (e_i - e_j)(e_i - e_j)^T (x) n_ij n_ij^T,
-// the geometric part of the stiffness, -(f_ij / |r_ij|)(1 - n_ij n_ij^T), left out: it is of the
-// order of the overlap (~1e-2 k in the paper's packings) and only softens (with it, stiffness
-// and damping would no longer share their eigenvectors, a change of that order). L is symmetric and
-// positive semi-definite, so each eigenvector of L is a mode with eigenvalue lambda >= 0 obeying
+//   L = sum over contacts w_c (e_i - e_j)(e_i - e_j)^T (x) n_ij n_ij^T,
+// with the contact law's stiffness k w_c and damping eta w_c of each contact (ModeScale,
+// contact/contact_record.hpp: k, eta and w_c = 1 for the paper's linear law; (3/2) k, eta and
+// sqrt(R* delta) for the Hertzian one). The geometric part of the stiffness,
+// -(f_ij / |r_ij|)(1 - n_ij n_ij^T), is left out: it is of the order of the overlap (~1e-2 k in
+// the paper's packings) and only softens (with it, stiffness and damping would no longer share
+// their eigenvectors, a change of that order). L is symmetric and positive semi-definite, so
+// each eigenvector of L is a mode with eigenvalue lambda >= 0 obeying
 //   x'' = -omega^2 x - c x',   omega^2 = k lambda / m,   c = eta lambda / m.
 // One step of the scheme maps (x_n, v_{n-1/2}, a_{n-1}) of a mode linearly to the next
 // (step_map); the mode stays bounded when the map's spectral radius is at most 1. For the dashpot
@@ -18,9 +21,12 @@
 //
 // The largest eigenvalue of L is bracketed (contact_spectrum): from below by the Rayleigh
 // quotient of a power iteration (any vector's quotient is a lower bound), from above by
-// max over contacts (Z_i + Z_j): L <= L_graph (x) 1 because n n^T <= 1, and the largest
-// eigenvalue of a graph Laplacian is at most the largest d_i + d_j over its edges (Anderson &
-// Morley, Linear Multilinear Algebra 18, 141 (1985); parallel edges counted in the degrees).
+// max over contacts (d_i + d_j), d_i the sum of the weights w_c of grain i's contacts (its
+// contact number for the linear law): L <= L_graph (x) 1 because n n^T <= 1, and the largest
+// eigenvalue of a graph Laplacian with non-negative edge weights is at most the largest d_i + d_j
+// over its edges (Anderson & Morley, Linear Multilinear Algebra 18, 141 (1985), for unit weights;
+// with weights, Gershgorin's bound on W B^T B, similar to the line graph's W^1/2 B^T B W^1/2,
+// whose eigenvalues are L's nonzero ones, gives the same; parallel edges counted in the degrees).
 #pragma once
 
 #include <algorithm>
@@ -54,30 +60,32 @@ double largest_stable_dt(double lambda, double k, double eta, double mass, int c
 // Bounds on the largest eigenvalue of L for a set of contacts.
 struct ContactSpectrum {
   double lower = 0.0;  // Rayleigh quotient of the power iteration's last vector
-  double upper = 0.0;  // max over contacts (Z_i + Z_j)
+  double upper = 0.0;  // max over contacts (d_i + d_j), weighted degrees (Z_i + Z_j if w = 1)
   int iterations = 0;
   std::uint64_t contacts = 0;
 };
 
 // Power iteration on L over the contacts of `contacts` (found by its last first evaluation),
 // from a fixed pseudo-random start (the same bits every time), until the quotient changes by
-// less than `tolerance` relative over one iteration or after `max_iterations`. Serial; the
-// scratch is two vectors and one count per grain.
-template <int D>
-ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contacts,
+// less than `tolerance` relative over one iteration or after `max_iterations`. `weight(i, j,
+// overlap)` is the contact's w_c (above). Serial; the scratch is two vectors and one weighted
+// degree per grain.
+template <int D, class Weight>
+ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contacts, Weight&& weight,
                                  int max_iterations = 300, double tolerance = 1e-6,
                                  std::vector<double>* warm_start = nullptr) {
   ContactSpectrum spectrum;
-  std::vector<std::uint32_t> degree(grains, 0);
-  contacts.for_each_contact(grains,
-                            [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&) {
-                              ++degree[i];
-                              ++degree[j];
-                              ++spectrum.contacts;
-                            });
+  std::vector<double> degree(grains, 0.0);
   contacts.for_each_contact(
-      grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&) {
-        spectrum.upper = std::max(spectrum.upper, static_cast<double>(degree[i] + degree[j]));
+      grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&, double overlap) {
+        const double w = weight(i, j, overlap);
+        degree[i] += w;
+        degree[j] += w;
+        ++spectrum.contacts;
+      });
+  contacts.for_each_contact(
+      grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>&, double) {
+        spectrum.upper = std::max(spectrum.upper, degree[i] + degree[j]);
       });
   if (spectrum.contacts == 0) return spectrum;
   degree = {};
@@ -98,18 +106,19 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
   double previous = 0.0;
   for (int iteration = 1; iteration <= max_iterations; ++iteration) {
     std::fill(image.begin(), image.end(), 0.0);
-    // image = L iterate: each contact adds ((v_i - v_j) . n) n to i and subtracts it from j.
-    contacts.for_each_contact(
-        grains, [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>& normal) {
-          double projection = 0.0;
-          for (int d = 0; d < D; ++d) {
-            projection += (iterate[i * D + d] - iterate[j * D + d]) * normal[d];
-          }
-          for (int d = 0; d < D; ++d) {
-            image[i * D + d] += projection * normal[d];
-            image[j * D + d] -= projection * normal[d];
-          }
-        });
+    // image = L iterate: each contact adds w ((v_i - v_j) . n) n to i and subtracts it from j.
+    contacts.for_each_contact(grains, [&](std::uint32_t i, std::uint32_t j,
+                                          const std::array<double, D>& normal, double overlap) {
+      double projection = 0.0;
+      for (int d = 0; d < D; ++d) {
+        projection += (iterate[i * D + d] - iterate[j * D + d]) * normal[d];
+      }
+      projection *= weight(i, j, overlap);
+      for (int d = 0; d < D; ++d) {
+        image[i * D + d] += projection * normal[d];
+        image[j * D + d] -= projection * normal[d];
+      }
+    });
     double numerator = 0.0, norm_squared = 0.0, image_squared = 0.0;
     for (std::size_t a = 0; a < iterate.size(); ++a) {
       numerator += iterate[a] * image[a];
@@ -127,6 +136,16 @@ ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contac
   }
   if (warm_start != nullptr) *warm_start = std::move(iterate);
   return spectrum;
+}
+
+// The same with every weight 1: the paper's linear law.
+template <int D>
+ContactSpectrum contact_spectrum(std::size_t grains, const ContactSet<D>& contacts,
+                                 int max_iterations = 300, double tolerance = 1e-6,
+                                 std::vector<double>* warm_start = nullptr) {
+  return contact_spectrum<D>(
+      grains, contacts, [](std::uint32_t, std::uint32_t, double) { return 1.0; }, max_iterations,
+      tolerance, warm_start);
 }
 
 // What a run learns about its stability before it starts. c dt = eta lambda dt / m of a mode.

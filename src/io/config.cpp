@@ -24,6 +24,7 @@
 #include <system_error>
 #include <utility>
 
+#include "contact/laws.hpp"
 #include "core/particles.hpp"
 
 namespace granrheo::io {
@@ -315,18 +316,18 @@ constexpr KeySpec key(std::string_view name) {
                  [](const Config& config) { return write_value((config.*Section).*Field); }};
 }
 
-// A string key whose empty default is left out of `to_toml`, so that the config.toml of a run
-// that does not use it (and the config hash of its checkpoints) stays as it was before the key
-// existed.
+// A string key left out of `to_toml` while it holds its default, so that the config.toml of a
+// run that does not use it (and the config hash of its checkpoints, and the name of a sweep's
+// shared packing) stays as it was before the key existed.
 template <auto Section, auto Field>
-constexpr KeySpec omitted_when_empty(std::string_view name) {
+constexpr KeySpec omitted_when_default(std::string_view name) {
   return KeySpec{name,
                  [](const toml::node& node, Config& config, const Where& where) {
                    read_value(node, (config.*Section).*Field, where);
                  },
                  [](const Config& config) -> std::optional<std::string> {
                    const std::string& value = (config.*Section).*Field;
-                   if (value.empty()) return std::nullopt;
+                   if (value == (Config{}.*Section).*Field) return std::nullopt;
                    return write_value(value);
                  }};
 }
@@ -339,7 +340,8 @@ constexpr std::array kKeys{
     key<&Config::system, &SystemConfig::diameters>("system.diameters"),
     key<&Config::system, &SystemConfig::species>("system.species"),
     key<&Config::system, &SystemConfig::seed>("system.seed"),
-    omitted_when_empty<&Config::system, &SystemConfig::packing>("system.packing"),
+    omitted_when_default<&Config::system, &SystemConfig::packing>("system.packing"),
+    omitted_when_default<&Config::contact, &ContactConfig::law>("contact.law"),
     key<&Config::contact, &ContactConfig::k>("contact.k"),
     key<&Config::contact, &ContactConfig::eta>("contact.eta"),
     key<&Config::integrator, &IntegratorConfig::dt>("integrator.dt"),
@@ -878,6 +880,14 @@ void validate(const Config& config) {
                fmt::format("{}", system.seed));
   }
 
+  if (std::ranges::find(contact::kContactLawNames, std::string_view(config.contact.law)) ==
+      std::end(contact::kContactLawNames)) {
+    std::string names;
+    for (const char* name : contact::kContactLawNames) {
+      names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", name);
+    }
+    fail_range("contact.law", fmt::format("one of {}", names), quote(config.contact.law));
+  }
   check_positive("contact.k", config.contact.k);
   check_non_negative("contact.eta", config.contact.eta);
 

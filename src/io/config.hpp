@@ -44,6 +44,9 @@ struct SystemConfig {
 };
 
 struct ContactConfig {
+  // The contact law (contact/laws.hpp, docs/physics.md): "linear", the paper's spring and
+  // dashpot, or "hertz", F = sqrt(R* delta) (k delta - eta v_n).
+  std::string law = "linear";
   double k = 1.0;    // normal spring constant, paper eq. (1)
   double eta = 1.0;  // normal viscous constant, paper eq. (2)
 };

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "contact/laws.hpp"
 #include "core/units.hpp"
 #include "io/durable_file.hpp"
 #include "io/tagged_file.hpp"
@@ -49,6 +50,31 @@ void visit_packing(Archive& archive, protocol::PackingSpec& spec, std::vector<do
   particles.visit_state(archive);
 }
 
+// The contact law FIRE minimised, after the grains, for any law but the paper's linear one: a
+// file of the linear law keeps the layout it always had (older files are linear files), and a
+// granrheo that knows no other law refuses the others (bytes after its last field).
+void write_law(FieldWriter& writer, const protocol::PackingSpec& spec) {
+  if (spec.law == contact::kContactLawNames[0]) return;
+  std::uint64_t index = 0;
+  while (index < std::size(contact::kContactLawNames) &&
+         spec.law != contact::kContactLawNames[index]) {
+    ++index;
+  }
+  writer("contact_law", index);
+}
+
+template <class Error>
+void read_law(FieldReader<Error>& reader, protocol::PackingSpec& spec) {
+  spec.law = contact::kContactLawNames[0];
+  if (reader.left() == 0) return;
+  std::uint64_t index = 0;
+  reader("contact_law", index);
+  if (index == 0 || index >= std::size(contact::kContactLawNames)) {
+    reader.fail(fmt::format("contact law number {} is not one this granrheo knows", index));
+  }
+  spec.law = contact::kContactLawNames[index];
+}
+
 template <int D>
 LoadedPacking<D> parse_binary(std::string bytes, const std::string& path) {
   const std::string name = file_name(path);
@@ -63,6 +89,7 @@ LoadedPacking<D> parse_binary(std::string bytes, const std::string& path) {
   FieldReader<PackingError> reader(file_payload(kPackingFile, bytes), name);
   visit_packing<FieldReader<PackingError>, D>(reader, spec, box_length, loaded.packing.relaxation,
                                               loaded.packing.particles);
+  read_law(reader, spec);
   reader.finish();
   auto inconsistent = [&](const std::string& what) {
     fail(path, fmt::format("inconsistent contents: {}", what));
@@ -395,6 +422,7 @@ std::string encode_packing(const protocol::Packing<D>& packing, const protocol::
   std::string bytes = begin_file(kPackingFile, static_cast<std::uint32_t>(D), {});
   FieldWriter writer(bytes);
   visit_packing<FieldWriter, D>(writer, keys, box_length, relaxation, particles);
+  write_law(writer, keys);
   finish_file(kPackingFile, bytes);
   return bytes;
 }
@@ -452,6 +480,10 @@ void check_packing_config(const LoadedPacking<D>& loaded, const Config& config) 
     double grains = 0.0;
     for (const double radius : particles.radius) grains += grain_volume<D>(2.0 * radius);
     phi = grains / loaded.packing.box.volume();
+  }
+  if (loaded.spec && loaded.spec->law != config.contact.law) {
+    fail(loaded.path, fmt::format("prepared with contact.law = \"{}\", the config's is \"{}\"",
+                                  loaded.spec->law, config.contact.law));
   }
   if (!(std::abs(phi - config.system.phi) <= 1e-12 * config.system.phi)) {
     fail(loaded.path, fmt::format("the file's packing fraction is {:.17g}, system.phi = {}", phi,

@@ -6,8 +6,9 @@
 // version kPackingFormatVersion, the dimension, no header words, and as payload: the keys the
 // packing was prepared with (protocol::PackingSpec: seed, phi, diameters, counts, contact k,
 // skin, FIRE force tolerance and iteration limit), the box edges, the FIRE result (iterations,
-// residual force, converged) and the grains (Particles::visit_state: every array the run starts
-// from, bit for bit). A run from it gives the same bits as one that prepared in-process.
+// residual force, converged), the grains (Particles::visit_state: every array the run starts
+// from, bit for bit) and, for a contact law other than the paper's linear one, the law. A run from
+// it gives the same bits as one that prepared in-process.
 //
 // read_packing decides the format by the file's first bytes: the magic, or the title line
 // "LAMMPS data file" (the inverse of io/lammps_data.hpp). Every problem with the file (missing,

@@ -111,6 +111,7 @@ ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<
     forces[d].assign(particles.size(), 0.0);
     acceleration[d] = forces[d].data();
   }
+  // Contacts are geometric (overlap > 0): any law finds the same; its forces are not used.
   contact_set.find_and_apply_at_rest(particles, list, contact::spring_dashpot(1.0, 0.0),
                                      acceleration);
   ContactScratch scratch;

@@ -3,7 +3,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "contact/normal_contact.hpp"
+#include "contact/laws.hpp"
 #include "core/units.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "space/lees_edwards.hpp"
@@ -59,8 +59,10 @@ Packing<D> prepare_packing(const PackingSpec& spec) {
   Packing<D> packing = random_packing<D>(spec);
   const auto boundary = LeesEdwards<D>::periodic(packing.box);
   VerletList<D> list(2.0 * packing.particles.max_radius(), spec.skin);
-  const auto law = contact::spring_dashpot(spec.k, 0.0);
-  packing.relaxation = minimize_fire(packing.particles, boundary, list, law, spec.fire);
+  // The elastic part alone: FIRE finds a minimum of the elastic energy.
+  contact::with_law(contact::make_law(spec.law, spec.k, 0.0), [&](const auto& law) {
+    packing.relaxation = minimize_fire(packing.particles, boundary, list, law, spec.fire);
+  });
   return packing;
 }
 

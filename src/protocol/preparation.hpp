@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/box.hpp"
@@ -18,6 +19,8 @@ struct PackingSpec {
   double phi = 0.67;
   std::uint64_t seed = 1;
   double k = 1.0;
+  // The contact law (contact/laws.hpp) whose elastic part FIRE minimises, with k.
+  std::string law = "linear";
   double skin = 0.3;
   FireOptions fire;
 };

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "contact/normal_contact.hpp"
+#include "contact/laws.hpp"
 
 namespace granrheo::protocol {
 
@@ -57,7 +57,9 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
   // A list due for a rebuild may miss contacts: fewer contacts only lower L's eigenvalues, so
   // the lower bound holds, the upper one not.
   check.upper_bound_valid = !simulation.list.needs_rebuild();
-  {
+  // Each contact's stiffness and damping are the law's mode_scale() times its mode weight
+  // (contact/contact_record.hpp), which weighs the contact in L (integrate/stability.hpp).
+  const contact::ModeScale scale = contact::with_law(simulation.law(), [&](const auto& law) {
     ContactSet<D> contacts;
     std::array<std::vector<double>, D> scratch;
     MutableArrays<D> acceleration;
@@ -65,24 +67,32 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
       scratch[d].resize(particles.size());
       acceleration[d] = scratch[d].data();
     }
-    contacts.find_and_apply_at_rest(particles, simulation.list, simulation.integrator.law(),
-                                    acceleration);
+    contacts.find_and_apply_at_rest(particles, simulation.list, law, acceleration);
     scratch = {};
-    check.spectrum = recheck
-                         ? contact_spectrum<D>(particles.size(), contacts, 50, 1e-3, warm_start)
-                         : contact_spectrum<D>(particles.size(), contacts, 300, 1e-6, warm_start);
-  }
+    const auto weight = [&](std::uint32_t i, std::uint32_t j, double overlap) {
+      contact::ContactRecord record;
+      record.overlap = overlap;
+      record.radius_i = particles.radius[i];
+      record.radius_j = particles.radius[j];
+      return law.mode_weight(record);
+    };
+    check.spectrum =
+        recheck ? contact_spectrum<D>(particles.size(), contacts, weight, 50, 1e-3, warm_start)
+                : contact_spectrum<D>(particles.size(), contacts, weight, 300, 1e-6, warm_start);
+    return law.mode_scale();
+  });
   const double mass = particles.mass;
-  check.eigenvalue_limit =
-      stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, run.velocity_corrections);
-  const double damping_dt_per_eigenvalue = run.eta * run.dt / mass;
+  check.eigenvalue_limit = stable_eigenvalue_limit(run.dt, scale.stiffness, scale.damping, mass,
+                                                   run.velocity_corrections);
+  const double damping_dt_per_eigenvalue = scale.damping * run.dt / mass;
   check.damping_dt_lower = damping_dt_per_eigenvalue * check.spectrum.lower;
   check.damping_dt_upper = damping_dt_per_eigenvalue * check.spectrum.upper;
   check.damping_dt_limit = damping_dt_per_eigenvalue * check.eigenvalue_limit;
   check.damping_dt_limit_one_correction =
-      damping_dt_per_eigenvalue * stable_eigenvalue_limit(run.dt, run.k, run.eta, mass, 1);
-  check.largest_stable_dt =
-      largest_stable_dt(check.spectrum.lower, run.k, run.eta, mass, run.velocity_corrections);
+      damping_dt_per_eigenvalue *
+      stable_eigenvalue_limit(run.dt, scale.stiffness, scale.damping, mass, 1);
+  check.largest_stable_dt = largest_stable_dt(check.spectrum.lower, scale.stiffness, scale.damping,
+                                              mass, run.velocity_corrections);
   return check;
 }
 
@@ -99,9 +109,8 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
   LeesEdwards<D> boundary(
       packing.box, [strain](double t) { return strain.strain(t); },
       [strain](double t) { return strain.strain_rate(t); });
-  Simulation<D> simulation(std::move(packing.particles), std::move(boundary),
-                           contact::spring_dashpot(run.k, run.eta), run.dt, run.skin,
-                           run.velocity_corrections);
+  Simulation<D> simulation(std::move(packing.particles), std::move(boundary), run.law, run.dt,
+                           run.skin, run.velocity_corrections);
   RunState state;
   if (restore) restore(simulation, state);
   RunStats stats;
@@ -126,27 +135,32 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
   ContactScratch contact_scratch;
   Step n = state.step;
   Step next = next_visit(n);
-  while (true) {
-    if (n == next || stop.load(std::memory_order_relaxed) != 0) {
-      for (const auto& duty : duties) duty->at_boundary(context, n);
-      if (n >= stats.steps) break;
-      if (context.stop_requested) {
-        stats.interrupted = true;
-        break;
+  // The one dispatch on the contact law: the loop steps the law's own integrator.
+  simulation.with_integrator([&](auto& integrator) {
+    Particles<D>& particles = simulation.particles;
+    while (true) {
+      if (n == next || stop.load(std::memory_order_relaxed) != 0) {
+        for (const auto& duty : duties) duty->at_boundary(context, n);
+        if (n >= stats.steps) break;
+        if (context.stop_requested) {
+          stats.interrupted = true;
+          break;
+        }
+        next = next_visit(n + 1);
       }
-      next = next_visit(n + 1);
+      if (n % run.output_every != 0) {
+        integrator.step(particles, simulation.boundary, simulation.list, n);
+      } else {
+        OutputRow row = protocol_row(strain, n, run.dt);
+        integrator.step(particles, simulation.boundary, simulation.list, n,
+                        &simulation.observables);
+        row.stress = simulation.observed();
+        row.network = analyse_contacts<D>(particles.size(), integrator.contacts(), contact_scratch);
+        for (const auto& duty : duties) duty->on_row(context, row);
+      }
+      ++n;
     }
-    if (n % run.output_every != 0) {
-      simulation.step(n);
-    } else {
-      OutputRow row = protocol_row(strain, n, run.dt);
-      row.stress = simulation.step_observed(n);
-      row.network = analyse_contacts<D>(simulation.particles.size(),
-                                        simulation.integrator.contacts(), contact_scratch);
-      for (const auto& duty : duties) duty->on_row(context, row);
-    }
-    ++n;
-  }
+  });
   stats.last_step = n;
   for (const auto& duty : duties) duty->finish(context, n);
   stats.wall_time_s = context.wall_time_s();

@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "contact/laws.hpp"
 #include "core/strain_protocol.hpp"
 #include "core/time.hpp"
 #include "integrate/stability.hpp"
@@ -19,8 +20,7 @@ namespace granrheo::protocol {
 struct ShearRun {
   StrainProtocol strain = StrainProtocol::oscillatory(1.0, 1e-2, 2.0, 1.0);
   double dt = 0.2;
-  double k = 1.0;
-  double eta = 1.0;
+  contact::AnyLaw law = contact::spring_dashpot(1.0, 1.0);  // the paper's k = eta = 1
   double skin = 0.3;
   int velocity_corrections = 1;
   Step output_every = 10;

@@ -145,13 +145,14 @@ const protocol::Packing<D>& packing() {
 template <int D>
 double dissipation_rate(const protocol::Simulation<D>& simulation) {
   const Particles<D>& grains = simulation.particles;
-  const double half_dt = 0.5 * simulation.integrator.dt();
-  const double dt = simulation.integrator.dt();
+  const double half_dt = 0.5 * simulation.dt();
+  const double dt = simulation.dt();
   const double length_y = simulation.boundary.box().length[1];
   const double rate = simulation.boundary.strain_rate();  // still that of t_n
   double sum = 0.0;
-  simulation.integrator.contacts().for_each_contact(
-      grains.size(), [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>& unit) {
+  simulation.contacts().for_each_contact(
+      grains.size(),
+      [&](std::uint32_t i, std::uint32_t j, const std::array<double, D>& unit, double) {
         double normal_velocity = 0.0;
         for (int d = 0; d < D; ++d) {
           const double vi = grains.velocity[d][i] - half_dt * grains.acceleration[d][i];

@@ -87,7 +87,7 @@ EnergyTrace trace_energy(double dt, double duration, int samples) {
       trace.initial_energy = energy;
       // The largest number of contacts of one grain, both sides of every pair counted.
       std::vector<std::uint32_t> contacts(simulation.particles.size(), 0);
-      simulation.integrator.contacts().for_each_row(
+      simulation.contacts().for_each_row(
           contacts.size(),
           [&](std::size_t i, const std::uint32_t* first, const std::uint32_t* last) {
             contacts[i] += static_cast<std::uint32_t>(last - first);

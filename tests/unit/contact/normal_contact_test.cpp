@@ -1,4 +1,5 @@
-// Contact laws (contact/*.hpp): values, signs and the restitution formula of linear_dashpot.hpp.
+// Contact laws (contact/*.hpp): values, signs, the restitution formula of linear_dashpot.hpp,
+// and the Hertzian law's force, energy, stiffness and collision time (hertz_spring.hpp).
 //
 // Sign convention: magnitudes are along n_ij = r_ij / |r_ij|, r_ij = r_i - r_j, so a positive
 // value pushes i away from j (repulsive). The normal velocity v_ij = (v_i - v_j) . n_ij is
@@ -7,28 +8,39 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <variant>
 
+#include "contact/laws.hpp"
 #include "contact/linear_dashpot.hpp"
 #include "contact/linear_spring.hpp"
 
 namespace granrheo::contact {
 namespace {
 
+// A contact of two grains of radii 0.5 and 0.4 (R* = 2/9) at this overlap and normal velocity.
+ContactRecord at(double overlap, double normal_velocity = 0.0) {
+  return ContactRecord{overlap, 0.9 - overlap, 0.5, 0.4, normal_velocity};
+}
+
 // Paper eq. 1: f_el = k * overlap, U = k overlap^2 / 2 (exact products, so exact equality up to
 // one rounding: EXPECT_DOUBLE_EQ).
 TEST(LinearSpring, ForceAndEnergy) {
   const LinearSpring spring{2.5};
-  EXPECT_DOUBLE_EQ(spring.force(0.1), 0.25);
-  EXPECT_GT(spring.force(0.1), 0.0);  // overlapping grains repel
-  EXPECT_DOUBLE_EQ(spring.energy(0.1), 0.5 * 2.5 * 0.01);
-  EXPECT_EQ(spring.force(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(spring.force(at(0.1)), 0.25);
+  EXPECT_GT(spring.force(at(0.1)), 0.0);  // overlapping grains repel
+  EXPECT_DOUBLE_EQ(spring.energy(at(0.1)), 0.5 * 2.5 * 0.01);
+  EXPECT_EQ(spring.force(at(0.0)), 0.0);
   // The force is the derivative of the energy with respect to the overlap (central difference,
   // exact for a quadratic up to round-off ~1e-16 / 1e-6).
   const double h = 1e-6;
-  EXPECT_NEAR((spring.energy(0.2 + h) - spring.energy(0.2 - h)) / (2 * h), spring.force(0.2), 1e-9);
+  EXPECT_NEAR((spring.energy(at(0.2 + h)) - spring.energy(at(0.2 - h))) / (2 * h),
+              spring.force(at(0.2)), 1e-9);
+  EXPECT_EQ(spring.stiffness_scale() * LinearSpring::mode_weight(at(0.2)), 2.5);
   EXPECT_DOUBLE_EQ(LinearSpring{}.k, 1.0);  // reduced units: k = 1 by default
 }
 
@@ -36,10 +48,10 @@ TEST(LinearSpring, ForceAndEnergy) {
 // grains separate (v_n > 0), which is what removes energy in both halves of a collision.
 TEST(LinearDashpot, ForceOpposesTheNormalVelocity) {
   const LinearDashpot dashpot{0.7};
-  EXPECT_DOUBLE_EQ(dashpot.force(-0.2), 0.14);
-  EXPECT_GT(dashpot.force(-0.2), 0.0);
-  EXPECT_DOUBLE_EQ(dashpot.force(0.3), -0.21);
-  EXPECT_EQ(dashpot.force(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(dashpot.force(at(0.1, -0.2)), 0.14);
+  EXPECT_GT(dashpot.force(at(0.1, -0.2)), 0.0);
+  EXPECT_DOUBLE_EQ(dashpot.force(at(0.1, 0.3)), -0.21);
+  EXPECT_EQ(dashpot.force(at(0.1, 0.0)), 0.0);
   EXPECT_DOUBLE_EQ(LinearDashpot{}.eta, 1.0);
 }
 
@@ -48,13 +60,91 @@ TEST(NormalContact, EvaluateSplitsElasticAndDissipative) {
   const SpringDashpot law = spring_dashpot(2.0, 0.5);
   EXPECT_EQ(law.elastic.k, 2.0);
   EXPECT_EQ(law.damping.eta, 0.5);
-  const NormalForce approaching = law.evaluate(0.05, -0.4);
+  const NormalForce approaching = law.evaluate(at(0.05, -0.4));
   EXPECT_DOUBLE_EQ(approaching.elastic, 0.1);
   EXPECT_DOUBLE_EQ(approaching.dissipative, 0.2);  // repulsive while approaching
-  const NormalForce separating = law.evaluate(0.05, 0.4);
+  const NormalForce separating = law.evaluate(at(0.05, 0.4));
   EXPECT_DOUBLE_EQ(separating.elastic, 0.1);
   EXPECT_DOUBLE_EQ(separating.dissipative, -0.2);
-  EXPECT_DOUBLE_EQ(law.energy(0.05), 0.5 * 2.0 * 0.0025);
+  EXPECT_DOUBLE_EQ(law.energy(at(0.05)), 0.5 * 2.0 * 0.0025);
+  EXPECT_EQ(law.without_damping().evaluate(at(0.05, -0.4)).dissipative, 0.0);
+  EXPECT_EQ(law.mode_scale().stiffness, 2.0);
+  EXPECT_EQ(law.mode_scale().damping, 0.5);
+}
+
+// hertz_spring.hpp: f = k sqrt(R* delta) delta, U = (2/5) k sqrt(R*) delta^(5/2), stiffness
+// (3/2) k sqrt(R* delta); hertz_dashpot.hpp: f = -eta sqrt(R* delta) v. The derivatives by
+// central differences (relative error ~h^2 / delta^2 ~ 1e-8 at delta = 0.01, h = 1e-6).
+TEST(Hertz, ForceEnergyStiffnessAndDamping) {
+  const HertzDashpotContact law = hertz(2.0, 0.5);
+  const double r_star = 0.5 * 0.4 / 0.9;
+  EXPECT_NEAR(at(0.01).effective_radius(), r_star, 1e-16);
+  const double delta = 0.01;
+  const NormalForce f = law.evaluate(at(delta, -0.3));
+  EXPECT_NEAR(f.elastic, 2.0 * std::sqrt(r_star * delta) * delta, 1e-15);
+  EXPECT_NEAR(f.dissipative, 0.5 * std::sqrt(r_star * delta) * 0.3, 1e-15);  // repulsive
+  EXPECT_NEAR(law.energy(at(delta)), 0.4 * 2.0 * std::sqrt(r_star) * std::pow(delta, 2.5), 1e-16);
+  const double h = 1e-6;
+  const double force_from_energy =
+      (law.energy(at(delta + h)) - law.energy(at(delta - h))) / (2 * h);
+  EXPECT_NEAR(force_from_energy, f.elastic, 1e-7 * f.elastic);
+  // Stiffness and damping: mode_scale() times the one mode weight (contact_record.hpp).
+  const double stiffness =
+      (law.elastic.force(at(delta + h)) - law.elastic.force(at(delta - h))) / (2 * h);
+  const double weight = HertzDashpotContact::mode_weight(at(delta));
+  EXPECT_NEAR(stiffness, law.mode_scale().stiffness * weight, 1e-7 * stiffness);
+  const double damping =
+      -(law.damping.force(at(delta, 0.1)) - law.damping.force(at(delta, -0.1))) / 0.2;
+  EXPECT_NEAR(damping, law.mode_scale().damping * weight, 1e-12 * damping);
+  EXPECT_EQ(law.evaluate(at(0.0, -0.3)).elastic, 0.0);
+  EXPECT_EQ(law.evaluate(at(0.0, -0.3)).dissipative, 0.0);
+}
+
+// The Hertzian head-on collision without damping (docs/physics.md): for reduced mass m* and
+// approach speed v the overlap obeys m* delta'' = -k sqrt(R*) delta^(3/2), so
+//   delta_max = (5 m* v^2 / (4 k sqrt(R*)))^(2/5),   t_c = 2 I delta_max / v,
+//   I = int_0^1 (1 - x^(5/2))^(-1/2) dx = (2/5) B(2/5, 1/2) = 1.4716376,
+// the energy (1/2) m* delta'^2 + U(delta) being conserved. RK4 of the law's force (h = 1e-4 of
+// t_c) reproduces both to 1e-8 relative; the exit speed equals the entry speed.
+TEST(Hertz, CollisionTimeAndLargestOverlapMatchHertz) {
+  const double integral = 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
+  EXPECT_NEAR(integral, 1.4716376, 1e-7);
+  const HertzDashpotContact law = hertz(1.0, 0.0);
+  const double m_star = 0.5, v = 0.01, r_star = 0.5 * 0.4 / 0.9;
+  const double delta_max = std::pow(5.0 * m_star * v * v / (4.0 * std::sqrt(r_star)), 0.4);
+  const double t_c = 2.0 * integral * delta_max / v;
+  auto acceleration = [&](double d) {
+    return d <= 0.0 ? 0.0 : -law.evaluate(at(d)).elastic / m_star;  // Theta(delta)
+  };
+  const double h = 1e-4 * t_c;
+  double delta = 0.0, rate = v, t = 0.0, largest = 0.0;
+  while (true) {
+    const double k1x = rate, k1v = acceleration(delta);
+    const double k2x = rate + 0.5 * h * k1v, k2v = acceleration(delta + 0.5 * h * k1x);
+    const double k3x = rate + 0.5 * h * k2v, k3v = acceleration(delta + 0.5 * h * k2x);
+    const double k4x = rate + h * k3v, k4v = acceleration(delta + h * k3x);
+    const double next = delta + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double next_rate = rate + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (next <= 0.0 && t > 0.0) {
+      t += h * delta / (delta - next);  // linear interpolation of the exit within the step
+      rate = next_rate;
+      break;
+    }
+    delta = next;
+    rate = next_rate;
+    t += h;
+    largest = std::max(largest, delta);
+  }
+  EXPECT_NEAR(largest, delta_max, 1e-6 * delta_max);
+  EXPECT_NEAR(t, t_c, 1e-5 * t_c);
+  EXPECT_NEAR(-rate, v, 1e-6 * v);  // elastic: the speed comes back
+}
+
+TEST(ContactLaws, NamesMakeTheirLaws) {
+  for (const char* name : kContactLawNames) EXPECT_EQ(law_name(make_law(name, 1.0, 1.0)), name);
+  EXPECT_TRUE(std::holds_alternative<SpringDashpot>(make_law("linear", 1.0, 1.0)));
+  EXPECT_TRUE(std::holds_alternative<HertzDashpotContact>(make_law("hertz", 1.0, 1.0)));
+  EXPECT_THROW(make_law("hooke", 1.0, 1.0), std::invalid_argument);
 }
 
 // linear_dashpot.hpp states e = exp(-pi eta / sqrt(2 m k - eta^2)) for two grains of mass m
@@ -74,7 +164,7 @@ struct State {
 
 State rk4(const SpringDashpot& law, double m, State s, double h) {
   auto derivative = [&](State x) {
-    const NormalForce f = law.evaluate(x.overlap, -x.rate);
+    const NormalForce f = law.evaluate(at(x.overlap, -x.rate));
     return State{x.rate, -(f.elastic + f.dissipative) / (0.5 * m)};
   };
   auto add = [](State a, State b, double c) {

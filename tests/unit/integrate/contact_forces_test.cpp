@@ -63,19 +63,17 @@ KernelResult<D> evaluate(std::size_t n, Kernel&& kernel) {
   return result;
 }
 
-template <int D>
+template <int D, class Law>
 KernelResult<D> optimised(const Particles<D>& particles, ConstArrays<D> velocity,
-                          const VerletList<D>& list, double strain_rate,
-                          const contact::SpringDashpot& law) {
+                          const VerletList<D>& list, double strain_rate, const Law& law) {
   return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, StepObservables* obs) {
     compute_contact_forces<true>(particles, velocity, list, strain_rate, law, acceleration, obs);
   });
 }
 
-template <int D>
+template <int D, class Law>
 KernelResult<D> reference(const Particles<D>& particles, ConstArrays<D> velocity,
-                          const LeesEdwards<D>& boundary, double strain_rate,
-                          const contact::SpringDashpot& law) {
+                          const LeesEdwards<D>& boundary, double strain_rate, const Law& law) {
   return evaluate<D>(particles.size(), [&](MutableArrays<D> acceleration, StepObservables* obs) {
     reference_contact_forces<D>(particles, velocity, boundary, strain_rate, law, acceleration, obs);
   });
@@ -108,10 +106,9 @@ struct Scales {
   double moment = 0.0;
 };
 
-template <int D>
+template <int D, class Law>
 Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
-                   const VerletList<D>& list, double strain_rate,
-                   const contact::SpringDashpot& law) {
+                   const VerletList<D>& list, double strain_rate, const Law& law) {
   // The half list holds each pair once: its force goes to the scales of both grains.
   std::vector<double> force(particles.size(), 0.0);
   double moment = 0.0;
@@ -124,7 +121,8 @@ Scales pair_scales(const Particles<D>& particles, ConstArrays<D> velocity,
       if (overlap <= 0.0) continue;
       double normal_velocity = strain_rate * r[1] * r[0];
       for (int d = 0; d < D; ++d) normal_velocity += (velocity[d][i] - velocity[d][j]) * r[d];
-      const auto f = law.evaluate(overlap, normal_velocity / distance);
+      const auto f = law.evaluate(contact::ContactRecord{
+          overlap, distance, particles.radius[i], particles.radius[j], normal_velocity / distance});
       const double magnitude = std::abs(f.elastic) + std::abs(f.dissipative);
       for (const std::size_t g : {i, static_cast<std::size_t>(j)}) force[g] += magnitude;
       moment += distance * magnitude;
@@ -271,9 +269,8 @@ TEST(ReferenceKernel, RejectsBoxTooSmallForOneImage) {
 // Random (unrelaxed) placement of the paper's mix at phi = 0.7: many overlaps of every size,
 // including pairs through every face and corner of the box. Velocities uniform in [-0.1, 0.1),
 // strain rate 0.37 (large, so the streaming term is of the same size as the peculiar part).
-template <int D>
-void expect_optimised_matches_reference(std::int64_t grains) {
-  const auto law = contact::spring_dashpot(1.0, 1.0);
+template <int D, class Law>
+void expect_optimised_matches_reference(std::int64_t grains, const Law& law) {
   for (double gamma : {0.0, 0.3, 1.9}) {
     auto packing = protocol::random_packing<D>(testing::paper_mix(grains, 0.7, 11));
     testing::randomize_velocities(packing.particles, 0.1, 5);
@@ -299,10 +296,17 @@ void expect_optimised_matches_reference(std::int64_t grains) {
 }
 
 TEST(OptimisedKernel, MatchesReferenceOnRandomPacking2D) {
-  expect_optimised_matches_reference<2>(600);
+  expect_optimised_matches_reference<2>(600, contact::spring_dashpot(1.0, 1.0));
 }
 TEST(OptimisedKernel, MatchesReferenceOnRandomPacking3D) {
-  expect_optimised_matches_reference<3>(800);
+  expect_optimised_matches_reference<3>(800, contact::spring_dashpot(1.0, 1.0));
+}
+// Every other law of AnyLaw, through the same loop (contact/laws.hpp).
+TEST(OptimisedKernel, MatchesReferenceOnRandomPackingHertz2D) {
+  expect_optimised_matches_reference<2>(600, contact::hertz(1.0, 1.0));
+}
+TEST(OptimisedKernel, MatchesReferenceOnRandomPackingHertz3D) {
+  expect_optimised_matches_reference<3>(800, contact::hertz(1.0, 1.0));
 }
 
 // --- the correction pass (the step's further evaluations) against the reference ---------------

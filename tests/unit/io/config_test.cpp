@@ -38,9 +38,9 @@ bool same(const Config& a, const Config& b) {
   return a.system.dimension == b.system.dimension && a.system.n == b.system.n &&
          a.system.phi == b.system.phi && a.system.diameters == b.system.diameters &&
          same_species(a.system.species, b.system.species) && a.system.seed == b.system.seed &&
-         a.system.packing == b.system.packing && a.contact.k == b.contact.k &&
-         a.contact.eta == b.contact.eta && a.integrator.dt == b.integrator.dt &&
-         a.neighbor.skin == b.neighbor.skin &&
+         a.system.packing == b.system.packing && a.contact.law == b.contact.law &&
+         a.contact.k == b.contact.k && a.contact.eta == b.contact.eta &&
+         a.integrator.dt == b.integrator.dt && a.neighbor.skin == b.neighbor.skin &&
          a.preparation.force_tolerance == b.preparation.force_tolerance &&
          a.preparation.max_iterations == b.preparation.max_iterations &&
          a.shear.protocol == b.shear.protocol && a.shear.gamma0 == b.shear.gamma0 &&
@@ -225,6 +225,8 @@ const BadCase kBadCases[] = {
     {"species_sum", "[system]\nn = 4000\nspecies = [{diameter = 1.0, count = 3990}]",
      "system.species", "sum to system.n = 4000, got 3990"},
     {"k_0", "[contact]\nk = 0", "contact.k", "> 0"},
+    {"law_unknown", "[contact]\nlaw = \"hooke\"", "contact.law",
+     "one of \"linear\", \"hertz\", got \"hooke\""},
     {"k_inf", "[contact]\nk = inf", "contact.k", "finite"},
     {"eta_negative", "[contact]\neta = -1", "contact.eta", ">= 0"},
     {"eta_nan", "[contact]\neta = nan", "contact.eta", "finite"},
@@ -580,6 +582,20 @@ TEST(Config, PackingIsWrittenOnlyWhenSet) {
   apply_override(c, "system.packing=other.data");
   EXPECT_EQ(c.system.packing, "other.data");
   EXPECT_TRUE(same(parse_config(to_toml(c), "rt.toml"), c));
+}
+
+TEST(Config, ContactLawIsWrittenOnlyWhenNotTheDefault) {
+  // "linear", the default, is left out: the config.toml, the checkpoint hash and a sweep's
+  // packing names of the paper's law stay as they were before the key existed.
+  EXPECT_EQ(Config{}.contact.law, "linear");
+  EXPECT_EQ(to_toml(Config{}).find("law"), std::string::npos) << to_toml(Config{});
+  Config c = parse_config("[contact]\nlaw = \"hertz\"", "c.toml");
+  EXPECT_EQ(c.contact.law, "hertz");
+  EXPECT_NE(to_toml(c).find("[contact]\nlaw = \"hertz\"\nk = 1.0\n"), std::string::npos)
+      << to_toml(c);
+  EXPECT_TRUE(same(parse_config(to_toml(c), "rt.toml"), c));
+  apply_override(c, "contact.law=linear");
+  EXPECT_EQ(to_toml(c), to_toml(Config{}));
 }
 
 TEST(Config, PackingIsOneSample) {

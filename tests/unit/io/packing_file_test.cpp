@@ -108,6 +108,24 @@ TEST(PackingFile, RoundTripsEveryBit) {
   EXPECT_NO_THROW(check_packing_config(loaded, config_of(spec, 3)));
 }
 
+// The law is a field after the grains, written for any law but the default "linear": a file of
+// the linear law has the layout it always had (so files written before the law existed read as
+// linear), and another law's file reads back with its law.
+TEST(PackingFile, KeepsTheContactLaw) {
+  protocol::PackingSpec spec = small_spec();
+  const protocol::Packing<3> packing = small_packing<3>(spec);
+  const std::string linear = encode_packing<3>(packing, spec);
+  EXPECT_EQ(parse_packing<3>(linear, "p.bin").spec->law, "linear");
+  spec.law = "hertz";
+  const std::string hertz = encode_packing<3>(packing, spec);
+  EXPECT_EQ(hertz.size(), linear.size() + 4 + 8);  // one tag and one 8-byte value more
+  const LoadedPacking<3> loaded = parse_packing<3>(hertz, "p.bin");
+  EXPECT_EQ(loaded.spec->law, "hertz");
+  Config config = config_of(spec, 3);
+  config.contact.law = "hertz";
+  EXPECT_NO_THROW(check_packing_config(loaded, config));
+}
+
 TEST(PackingFile, WritesAtomicallyAndReadsBack) {
   const protocol::PackingSpec spec = small_spec();
   const protocol::Packing<2> packing = small_packing<2>(spec);
@@ -185,6 +203,10 @@ TEST(PackingFile, RefusesAConfigItDoesNotFit) {
   expect_refused(mismatch([](Config& c) { c.system.species = {{0.8, 25}, {1.0, 25}}; }), "species");
   expect_refused(mismatch([](Config& c) { c.system.phi = 0.6 * (1 + 1e-10); }),
                  "the file's packing fraction is 0.59999999999999998, system.phi = 0.6");
+  // A packing of the linear law is another packing than a Hertzian one (FIRE minimised another
+  // energy).
+  expect_refused(mismatch([](Config& c) { c.contact.law = "hertz"; }),
+                 "prepared with contact.law = \"linear\", the config's is \"hertz\"");
   // The seed does not matter, nor the order the species are listed in.
   EXPECT_EQ(mismatch([](Config& c) {
               c.system.seed = 99;
