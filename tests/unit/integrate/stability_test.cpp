@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
+#include "contact/laws.hpp"
 #include "protocol/preparation.hpp"
 #include "space/lees_edwards.hpp"
 
@@ -119,9 +120,10 @@ void find_contacts(Particles<D>& grains, const Box<D>& box, ContactSet<D>& conta
 }
 
 // Contacts by trying every pair of a packing in a periodic box at zero strain (the oracle),
-// and L assembled densely from them.
-template <int D>
-Eigen::MatrixXd dense_contact_matrix(const protocol::Packing<D>& packing) {
+// and L assembled densely from them, each contact weighted by `weight(overlap, R_i, R_j)` (1 for
+// the linear law).
+template <int D, class Weight>
+Eigen::MatrixXd dense_contact_matrix(const protocol::Packing<D>& packing, Weight&& weight) {
   const Particles<D>& grains = packing.particles;
   const std::size_t n = grains.size();
   Eigen::MatrixXd matrix =
@@ -139,9 +141,10 @@ Eigen::MatrixXd dense_contact_matrix(const protocol::Packing<D>& packing) {
       }
       const double contact = grains.radius[i] + grains.radius[j];
       if (squared >= contact * contact) continue;
+      const double w = weight(contact - std::sqrt(squared), grains.radius[i], grains.radius[j]);
       for (int a = 0; a < D; ++a) {
         for (int b = 0; b < D; ++b) {
-          const double block = separation[a] * separation[b] / squared;
+          const double block = w * separation[a] * separation[b] / squared;
           const auto ia = static_cast<Eigen::Index>(i * D + a);
           const auto ib = static_cast<Eigen::Index>(i * D + b);
           const auto ja = static_cast<Eigen::Index>(j * D + a);
@@ -167,9 +170,11 @@ void expect_spectrum_brackets_largest_eigenvalue(double phi) {
   find_contacts(packing.particles, packing.box, contacts);
   const ContactSpectrum spectrum =
       contact_spectrum<D>(packing.particles.size(), contacts, 5000, 1e-13);
-  const Eigen::VectorXd eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
-                                          dense_contact_matrix(packing), Eigen::EigenvaluesOnly)
-                                          .eigenvalues();
+  const Eigen::VectorXd eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+          dense_contact_matrix(packing, [](double, double, double) { return 1.0; }),
+          Eigen::EigenvaluesOnly)
+          .eigenvalues();
   const double largest = eigenvalues.maxCoeff();
   std::cout << "[spectrum] D=" << D << " contacts=" << spectrum.contacts << " exact=" << largest
             << " lower=" << spectrum.lower << " upper=" << spectrum.upper
@@ -180,6 +185,50 @@ void expect_spectrum_brackets_largest_eigenvalue(double phi) {
   EXPECT_LE(spectrum.lower, largest * (1.0 + 1e-12));
   EXPECT_GE(spectrum.lower, largest * (1.0 - 1e-4));
   EXPECT_GE(spectrum.upper, largest);
+}
+
+// The Hertzian law's weights sqrt(R* delta) (contact/hertz_spring.hpp, ModeScale): the power
+// iteration and the weighted-degree bound d_i + d_j (integrate/stability.hpp) against the
+// dense weighted L.
+template <int D>
+void expect_weighted_spectrum_brackets_largest_eigenvalue(double phi) {
+  auto spec = testing::paper_mix(D == 2 ? 120 : 200, phi, 7);
+  spec.fire.force_tolerance = 1e-8;
+  spec.fire.max_iterations = 100000;
+  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  ContactSet<D> contacts;
+  find_contacts(packing.particles, packing.box, contacts);
+  const auto& radius = packing.particles.radius;
+  const auto hertz_weight = [](double overlap, double ri, double rj) {
+    contact::ContactRecord record;
+    record.overlap = overlap;
+    record.radius_i = ri;
+    record.radius_j = rj;
+    return contact::HertzDashpotContact::mode_weight(record);
+  };
+  const ContactSpectrum spectrum = contact_spectrum<D>(
+      packing.particles.size(), contacts,
+      [&](std::uint32_t i, std::uint32_t j, double overlap) {
+        return hertz_weight(overlap, radius[i], radius[j]);
+      },
+      5000, 1e-13);
+  const double largest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+                             dense_contact_matrix(packing, hertz_weight), Eigen::EigenvaluesOnly)
+                             .eigenvalues()
+                             .maxCoeff();
+  std::cout << "[spectrum] Hertz D=" << D << " exact=" << largest << " lower=" << spectrum.lower
+            << " upper=" << spectrum.upper << "\n";
+  ASSERT_GT(spectrum.contacts, packing.particles.size());
+  EXPECT_LE(spectrum.lower, largest * (1.0 + 1e-12));
+  EXPECT_GE(spectrum.lower, largest * (1.0 - 1e-4));
+  EXPECT_GE(spectrum.upper, largest);
+}
+
+TEST(ContactSpectrum, WeightedBracketsTheLargestEigenvalue2D) {
+  expect_weighted_spectrum_brackets_largest_eigenvalue<2>(0.86);
+}
+TEST(ContactSpectrum, WeightedBracketsTheLargestEigenvalue3D) {
+  expect_weighted_spectrum_brackets_largest_eigenvalue<3>(0.7);
 }
 
 TEST(ContactSpectrum, BracketsTheLargestEigenvalue2D) {
