@@ -5,7 +5,8 @@
 //
 // Its coefficient grows with the contact's stiffness, sqrt(R* delta), so that damping and
 // stiffness keep a fixed ratio on every contact (the stability check relies on it:
-// contact/contact_record.hpp, ModeScale). Units: eta in sqrt(m k) / sigma_0.
+// contact/contact_record.hpp, ModeScale). Units: eta in sqrt(m k / sigma_0), with k in
+// k sigma_0^-2 of the Hertzian spring.
 #pragma once
 
 #include "contact/contact_record.hpp"

@@ -5,7 +5,9 @@
 //
 // U = (2/5) k sqrt(R*) delta^(5/2) (so that f_el = dU/d delta), and the contact stiffness
 // df_el/d delta = (3/2) k sqrt(R* delta) grows with the overlap. The same formula is used for
-// disks in 2D (as LAMMPS does), where it is a model, not Hertz's solution.
+// disks in 2D (as LAMMPS does), where it is a model, not Hertz's solution. Units: k in force per
+// sigma_0^2 (F = k sigma_0^(1/2) delta^(3/2) has the dimension of a force), energy in force
+// times sigma_0.
 #pragma once
 
 #include <cmath>

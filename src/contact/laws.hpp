@@ -17,7 +17,8 @@
 
 namespace granrheo::contact {
 
-// In the order the docs list them; "linear" is the paper's.
+// "linear" is the paper's. Append, never insert: a prepared packing file holds its law as the
+// position in this list (io/packing_file.cpp), so a position must keep its law.
 inline constexpr const char* kContactLawNames[] = {"linear", "hertz"};
 
 using AnyLaw = std::variant<SpringDashpot, HertzDashpotContact>;

@@ -23,10 +23,13 @@
 // quotient of a power iteration (any vector's quotient is a lower bound), from above by
 // max over contacts (d_i + d_j), d_i the sum of the weights w_c of grain i's contacts (its
 // contact number for the linear law): L <= L_graph (x) 1 because n n^T <= 1, and the largest
-// eigenvalue of a graph Laplacian with non-negative edge weights is at most the largest d_i + d_j
-// over its edges (Anderson & Morley, Linear Multilinear Algebra 18, 141 (1985), for unit weights;
-// with weights, Gershgorin's bound on W B^T B, similar to the line graph's W^1/2 B^T B W^1/2,
-// whose eigenvalues are L's nonzero ones, gives the same; parallel edges counted in the degrees).
+// eigenvalue of a graph Laplacian with positive edge weights is at most the largest d_i + d_j
+// over its edges (Anderson & Morley, Linear Multilinear Algebra 18, 141 (1985), for unit
+// weights; parallel edges counted in the degrees). With weights: L_graph = B W B^T (B the
+// signed incidence matrix, W the weights) has the nonzero eigenvalues of B^T B W, whose
+// entries are bounded by those of |B|^T |B| W; that matrix's column f sums to 2 w_f plus the
+// weights of the edges that share a grain with f, i.e. d_i + d_j for f = (i, j), and its
+// spectral radius, which bounds B^T B W's, is at most its largest column sum.
 #pragma once
 
 #include <algorithm>

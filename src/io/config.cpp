@@ -901,10 +901,14 @@ void validate(const Config& config) {
   // other. The bound is necessary, not sufficient: a grain pressed by Z neighbours rings at up to
   // about sqrt(2 Z k / m), and a run that blows up there stops with its own message; only a dt
   // that cannot be stable even for a single contact is refused here.
+  // A contact's stiffness is k for the linear law alone; the Hertzian one's grows with the
+  // overlap (contact/hertz_spring.hpp), so its runs are judged by the stability check.
   const double dt = config.integrator.dt;
   const double mass = Particles<3>().mass;
   const double dt_max = std::sqrt(2.0 * mass / config.contact.k);
-  if (!(dt > 0.0 && dt < dt_max)) {
+  if (config.contact.law != "linear") {
+    if (!(dt > 0.0)) fail_range("integrator.dt", "0 < dt", format_double(dt));
+  } else if (!(dt > 0.0 && dt < dt_max)) {
     fail_range("integrator.dt",
                fmt::format("0 < dt < sqrt(2m/k) = {:.6g} (leapfrog stability limit of one "
                            "contact, m = {}, k = {})",

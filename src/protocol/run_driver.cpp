@@ -74,6 +74,7 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
       record.overlap = overlap;
       record.radius_i = particles.radius[i];
       record.radius_j = particles.radius[j];
+      record.distance = record.radius_i + record.radius_j - overlap;
       return law.mode_weight(record);
     };
     check.spectrum =

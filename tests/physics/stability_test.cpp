@@ -6,7 +6,11 @@
 // its mode. Grains at the same y and z feel forces along x only, so that mode evolves alone
 // and, while every contact stays closed, linearly: its amplitude must grow or decay per step by
 // the spectral radius of the scheme's step map for lambda = 4, and the check must bracket
-// lambda = 4 and give the verdict the run shows.
+// lambda = 4 and give the verdict the run shows. With the Hertzian law (contact/hertz_spring.hpp)
+// each contact weighs w = sqrt(R* delta) = sqrt(0.25 * 0.05) in L (ModeScale), so the ring's
+// eigenvalue is 4 w, with stiffness scale (3/2) k and damping scale eta: the same step map at
+// omega^2 = (3/2) k 4 w / m and c = eta 4 w / m. (The linear ring's bound max (Z_i + Z_j) = 4
+// is exact in integers; the Hertzian one's is 4 w to its rounding.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,7 +34,7 @@ struct RingResult {
   StabilityCheck check;
 };
 
-RingResult shear_free_ring(double dt, int corrections) {
+RingResult shear_free_ring(double dt, int corrections, const contact::AnyLaw& law) {
   std::vector<Vec<3>> positions;
   for (int k = 0; k < kChainGrains; ++k) positions.push_back({kSpacing * (k + 0.5), 2.0, 2.0});
   auto particles = testing::grains_at<3>(positions, std::vector<double>(kChainGrains, 0.5));
@@ -42,9 +46,10 @@ RingResult shear_free_ring(double dt, int corrections) {
   }
   Box<3> box;
   box.length = {kChainGrains * kSpacing, 4.0, 4.0};
-  protocol::Simulation<3> simulation(std::move(particles), LeesEdwards<3>::periodic(box),
-                                     contact::spring_dashpot(1.0, 1.0), dt, 0.3, corrections);
+  protocol::Simulation<3> simulation(std::move(particles), LeesEdwards<3>::periodic(box), law, dt,
+                                     0.3, corrections);
   protocol::ShearRun run;
+  run.law = law;
   run.dt = dt;
   run.velocity_corrections = corrections;
   RingResult result;
@@ -72,12 +77,17 @@ RingResult shear_free_ring(double dt, int corrections) {
   return result;
 }
 
-void expect_ring_follows_the_step_map(int corrections) {
-  const double dt_limit = largest_stable_dt(kLambda, 1.0, 1.0, 1.0, corrections);
+// `weight`: each contact's w; `stiffness`, `damping`: the law's ModeScale.
+void expect_ring_follows_the_step_map(
+    int corrections, const contact::AnyLaw& law = contact::spring_dashpot(1.0, 1.0),
+    double weight = 1.0, double stiffness = 1.0, double damping = 1.0) {
+  const double lambda = kLambda * weight;
+  const double dt_limit = largest_stable_dt(lambda, stiffness, damping, 1.0, corrections);
   for (const double fraction : {0.97, 1.03}) {
     const double dt = fraction * dt_limit;
-    const RingResult ring = shear_free_ring(dt, corrections);
-    const double predicted = step_map_spectral_radius(kLambda * dt * dt, kLambda * dt, corrections);
+    const RingResult ring = shear_free_ring(dt, corrections, law);
+    const double predicted =
+        step_map_spectral_radius(stiffness * lambda * dt * dt, damping * lambda * dt, corrections);
     std::cout << "[ring] corrections=" << corrections << " dt=" << dt << " (" << fraction << " of "
               << dt_limit << ") growth=" << ring.growth_per_step << " predicted=" << predicted
               << " lambda in [" << ring.check.spectrum.lower << ", " << ring.check.spectrum.upper
@@ -89,8 +99,8 @@ void expect_ring_follows_the_step_map(int corrections) {
     // The check sees the ring's one eigenvalue from both sides: C8's largest is 4, and so is
     // max (Z_i + Z_j) = 2 + 2. The power iteration stops at a change of 1e-6 per iteration,
     // which leaves 1e-6 / (1 - (3.41 / 4)^2) ~ 4e-6 relative (C8's next eigenvalue 2 + sqrt 2).
-    EXPECT_NEAR(ring.check.spectrum.lower, kLambda, 2e-5 * kLambda);
-    EXPECT_EQ(ring.check.spectrum.upper, kLambda);
+    EXPECT_NEAR(ring.check.spectrum.lower, lambda, 2e-5 * lambda);
+    EXPECT_NEAR(ring.check.spectrum.upper, lambda, 1e-12 * lambda);  // w's rounding
     EXPECT_STREQ(ring.check.verdict(), fraction < 1.0 ? "stable" : "unstable");
   }
 }
@@ -101,6 +111,14 @@ TEST(IntegratorStability, RingFollowsTheStepMapWithThePredictorAlone) {
 
 TEST(IntegratorStability, RingFollowsTheStepMapWithOneCorrection) {
   expect_ring_follows_the_step_map(1);
+}
+
+TEST(IntegratorStability, HertzianRingFollowsTheStepMapWithOneCorrection) {
+  const double overlap = 1.0 - kSpacing;
+  // eta = 4: the dashpot sets the limit, at omega dt ~ 0.8 as in the linear ring, where the
+  // window maxima sample the crests as finely.
+  expect_ring_follows_the_step_map(1, contact::hertz(1.0, 4.0), std::sqrt(0.25 * overlap), 1.5,
+                                   4.0);
 }
 
 }  // namespace

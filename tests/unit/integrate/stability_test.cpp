@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <vector>
@@ -212,10 +213,29 @@ void expect_weighted_spectrum_brackets_largest_eigenvalue(double phi) {
         return hertz_weight(overlap, radius[i], radius[j]);
       },
       5000, 1e-13);
-  const double largest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
-                             dense_contact_matrix(packing, hertz_weight), Eigen::EigenvaluesOnly)
-                             .eigenvalues()
-                             .maxCoeff();
+  const Eigen::MatrixXd matrix = dense_contact_matrix(packing, hertz_weight);
+  const double largest =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(matrix, Eigen::EigenvaluesOnly)
+          .eigenvalues()
+          .maxCoeff();
+  // The bound is max over contacts of d_i + d_j, d_i = sum of grain i's weights = the trace of
+  // its diagonal block (each contact adds w n n^T, of trace w); a contact is a nonzero
+  // off-diagonal block.
+  const auto n = static_cast<Eigen::Index>(packing.particles.size());
+  std::vector<double> degree(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    degree[static_cast<std::size_t>(i)] = matrix.block(i * D, i * D, D, D).trace();
+  }
+  double bound = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      if (matrix.block(i * D, j * D, D, D).cwiseAbs().maxCoeff() > 0.0) {
+        bound = std::max(bound,
+                         degree[static_cast<std::size_t>(i)] + degree[static_cast<std::size_t>(j)]);
+      }
+    }
+  }
+  EXPECT_NEAR(spectrum.upper, bound, 1e-12 * bound);
   std::cout << "[spectrum] Hertz D=" << D << " exact=" << largest << " lower=" << spectrum.lower
             << " upper=" << spectrum.upper << "\n";
   ASSERT_GT(spectrum.contacts, packing.particles.size());

@@ -239,6 +239,8 @@ const BadCase kBadCases[] = {
     {"dt_0", "[integrator]\ndt = 0", "integrator.dt", "0 < dt"},
     {"dt_unstable", "[integrator]\ndt = 1.5", "integrator.dt", "stability"},
     {"dt_at_limit", "[integrator]\ndt = 1.4142135623730951", "integrator.dt", "stability"},
+    {"dt_zero_hertz", "[contact]\nlaw = \"hertz\"\n[integrator]\ndt = 0", "integrator.dt",
+     "0 < dt"},
     {"dt_unstable_stiff", "[contact]\nk = 100\n[integrator]\ndt = 0.15", "integrator.dt",
      "sqrt(2m/k) = 0.141421"},
     {"skin_0", "[neighbor]\nskin = 0", "neighbor.skin", "> 0"},

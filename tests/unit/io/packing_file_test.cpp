@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "contact/laws.hpp"
 #include "io/lammps_data.hpp"
 #include "io/tagged_file.hpp"
 
@@ -124,6 +125,12 @@ TEST(PackingFile, KeepsTheContactLaw) {
   Config config = config_of(spec, 3);
   config.contact.law = "hertz";
   EXPECT_NO_THROW(check_packing_config(loaded, config));
+  // The file holds the law's position in kContactLawNames: positions never change.
+  EXPECT_STREQ(contact::kContactLawNames[1], "hertz");
+  // A law this granrheo does not know (a later one's file) is refused.
+  spec.law = "a-later-law";
+  expect_refused(refusal<3>(encode_packing<3>(packing, spec)),
+                 "contact law number 2 is not one this granrheo knows");
 }
 
 TEST(PackingFile, WritesAtomicallyAndReadsBack) {
