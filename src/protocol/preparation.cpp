@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "contact/laws.hpp"
+#include "protocol/fire_laws.hpp"
 #include "core/units.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "space/lees_edwards.hpp"
