@@ -10,8 +10,8 @@
 
 namespace granrheo::protocol {
 
-#define GRANRHEO_FIRE_FOR_LAW(SPEC, D, LAW)                                                  \
-  SPEC template FireResult minimize_fire<D, LAW>(Particles<D>&, const LeesEdwards<D>&,       \
+#define GRANRHEO_FIRE_FOR_LAW(SPEC, D, LAW)                                            \
+  SPEC template FireResult minimize_fire<D, LAW>(Particles<D>&, const LeesEdwards<D>&, \
                                                  VerletList<D>&, const LAW&, const FireOptions&)
 
 GRANRHEO_FIRE_FOR_LAW(extern, 2, contact::SpringDashpot);

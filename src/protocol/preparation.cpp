@@ -4,9 +4,9 @@
 #include <stdexcept>
 
 #include "contact/laws.hpp"
-#include "protocol/fire_laws.hpp"
 #include "core/units.hpp"
 #include "neighbor/verlet_list.hpp"
+#include "protocol/fire_laws.hpp"
 #include "space/lees_edwards.hpp"
 
 namespace granrheo::protocol {
