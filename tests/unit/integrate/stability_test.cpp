@@ -161,12 +161,18 @@ Eigen::MatrixXd dense_contact_matrix(const protocol::Packing<D>& packing, Weight
   return matrix;
 }
 
+// A small jammed packing of the paper's mix (120 disks or 200 spheres), relaxed to 1e-8.
 template <int D>
-void expect_spectrum_brackets_largest_eigenvalue(double phi) {
+protocol::Packing<D> small_jammed_packing(double phi) {
   auto spec = testing::paper_mix(D == 2 ? 120 : 200, phi, 7);
   spec.fire.force_tolerance = 1e-8;
   spec.fire.max_iterations = 100000;
-  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  return protocol::prepare_packing<D>(spec);
+}
+
+template <int D>
+void expect_spectrum_brackets_largest_eigenvalue(double phi) {
+  protocol::Packing<D> packing = small_jammed_packing<D>(phi);
   ContactSet<D> contacts;
   find_contacts(packing.particles, packing.box, contacts);
   const ContactSpectrum spectrum =
@@ -193,10 +199,7 @@ void expect_spectrum_brackets_largest_eigenvalue(double phi) {
 // dense weighted L.
 template <int D>
 void expect_weighted_spectrum_brackets_largest_eigenvalue(double phi) {
-  auto spec = testing::paper_mix(D == 2 ? 120 : 200, phi, 7);
-  spec.fire.force_tolerance = 1e-8;
-  spec.fire.max_iterations = 100000;
-  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  protocol::Packing<D> packing = small_jammed_packing<D>(phi);
   ContactSet<D> contacts;
   find_contacts(packing.particles, packing.box, contacts);
   const auto& radius = packing.particles.radius;
