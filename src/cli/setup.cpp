@@ -17,7 +17,7 @@ protocol::ShearRun shear_run(const io::Config& config) {
   protocol::ShearRun run;
   run.strain = io::strain_protocol(config.shear);
   run.dt = config.integrator.dt;
-  run.law = contact::make_law(config.contact.law, config.contact.k, config.contact.eta);
+  run.law = contact::make_law(config.contact.law, contact_law_parameters(config.contact));
   run.skin = config.neighbor.skin;
   run.velocity_corrections = static_cast<int>(config.integrator.velocity_corrections);
   run.output_every = config.output.every;

@@ -45,9 +45,12 @@
 #include <type_traits>
 #include <vector>
 
+#include "contact/frictional_contact.hpp"
 #include "contact/normal_contact.hpp"
 #include "core/particles.hpp"
 #include "core/threads.hpp"
+#include "integrate/friction.hpp"
+#include "neighbor/pair_history.hpp"
 #include "neighbor/verlet_list.hpp"
 
 namespace granrheo {
@@ -61,6 +64,7 @@ struct ContactSums {
   double dissipation = 0.0;        // sum -f_dis v_ij: the power the dashpots take out (>= 0)
   double max_overlap_ratio = 0.0;  // largest overlap / smaller diameter of its pair
   std::uint64_t contacts = 0;      // pairs in contact
+  std::uint64_t sliding = 0;       // of them, at the Coulomb limit (frictional laws)
 
   void add(const ContactSums& other) {
     elastic_xy += other.elastic_xy;
@@ -70,6 +74,7 @@ struct ContactSums {
     dissipation += other.dissipation;
     max_overlap_ratio = std::max(max_overlap_ratio, other.max_overlap_ratio);
     contacts += other.contacts;
+    sliding += other.sliding;
   }
 };
 
@@ -99,6 +104,25 @@ template <int D>
 using ConstArrays = std::type_identity_t<std::array<const double*, D>>;
 template <int D>
 using MutableArrays = std::type_identity_t<std::array<double*, D>>;
+
+// What a frictional law's pass needs besides the frictionless pass's arguments
+// (integrate/friction.hpp has the kinematics). Per grain: the spins fed to the tangential
+// dashpot (the predicted full-step spins, as the velocities are), the half-step spins of the
+// stretch's drift (read by the first evaluation of a step), and the torque sums, to which a
+// pass adds tau / (c m) (Particles::kInertiaFactor), so that the caller's angular acceleration
+// is the sum over R^2. Per pair: the history, whose values are the stretch xi (components 0 ..
+// D-1) and the separation r_ij of the last step in contact (D .. 2D-1).
+template <int D>
+struct FrictionPass {
+  static constexpr int S = Particles<D>::kSpinComponents;
+  std::array<const double*, S> spin{};
+  std::array<const double*, S> half_step_spin{};
+  std::array<double*, S> torque{};
+  PairHistory<D, 2 * D>* history = nullptr;
+  double dt = 0.0;
+  // The step's last evaluation: its force is the step's, and the stretch a slide leaves is kept.
+  bool commit = false;
+};
 
 template <int D>
 class ContactSet {
@@ -133,29 +157,36 @@ class ContactSet {
   // which the caller has zeroed (the observables' contact parts are overwritten); the tasks run
   // phase by phase as above, with a barrier after each phase. Call prepare() first, outside the
   // region.
-  void prepare(std::size_t grains, const VerletList<D>& list, StepObservables* observables) {
-    reserve(grains, list.pair_entries());
+  // `frictional`: slots for a frictional law's pass too (each contact's list entry and stretch).
+  void prepare(std::size_t grains, const VerletList<D>& list, StepObservables* observables,
+               bool frictional = false) {
+    reserve(grains, list.pair_entries(), frictional);
     const std::size_t tasks = list.task_begin().empty() ? 0 : list.task_begin().size() - 1;
     if (observables != nullptr) observables->contact_parts.resize(tasks);
   }
 
+  // `friction`: a frictional law's spins, torques and history (FrictionPass); unread, and
+  // null, for a frictionless law. A frictional law's first evaluation advances the stretches
+  // (integrate/friction.hpp) and every evaluation adds torques.
   template <bool Observe, class Law>
   void find_and_add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
                             const VerletList<D>& list, double strain_rate, const Law& law,
-                            MutableArrays<D> acceleration, StepObservables* observables) {
+                            MutableArrays<D> acceleration, StepObservables* observables,
+                            const FrictionPass<D>* friction = nullptr) {
     run_phases_in_team(list, [&](std::uint32_t task) {
       find_task<Observe, false>(task, particles, velocity, list, strain_rate, law, acceleration,
-                                observables);
+                                observables, friction);
     });
   }
 
   template <bool Observe, class Law>
   void add_in_team(const Particles<D>& particles, ConstArrays<D> velocity,
                    const VerletList<D>& list, double strain_rate, const Law& law,
-                   MutableArrays<D> acceleration, StepObservables* observables) const {
+                   MutableArrays<D> acceleration, StepObservables* observables,
+                   const FrictionPass<D>* friction = nullptr) const {
     run_phases_in_team(list, [&](std::uint32_t task) {
       apply_task<Observe>(task, particles, velocity, list, strain_rate, law, acceleration,
-                          observables);
+                          observables, friction);
     });
   }
 
@@ -214,7 +245,9 @@ class ContactSet {
   template <bool Observe, bool AtRest, class Law>
   void find_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
                  const VerletList<D>& list, double strain_rate, const Law& law,
-                 MutableArrays<D> acceleration, StepObservables* observables) {
+                 MutableArrays<D> acceleration, StepObservables* observables,
+                 const FrictionPass<D>* friction = nullptr) {
+    constexpr bool kFrictional = contact::is_frictional_v<Law>;
     const auto& tasks = list.task_begin();
     const std::uint32_t* __restrict row = list.offsets().data();
     const std::uint32_t* __restrict neighbor = list.neighbors().data();
@@ -252,6 +285,7 @@ class ContactSet {
           squared += separation * separation;
         }
         partner[slot] = j;
+        if constexpr (kFrictional) entry_[slot] = entry;
         overlap[slot] = squared;
         const double contact_distance = own_radius + radius[j];
         slot += static_cast<std::uint32_t>(squared < contact_distance * contact_distance);
@@ -272,7 +306,8 @@ class ContactSet {
     ContactSums sums;
     for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
       add_row_forces<Observe, true, AtRest>(i, partner, unit_vectors, overlap, radius, velocity,
-                                            strain_rate, law, inverse_mass, acceleration, sums);
+                                            strain_rate, law, inverse_mass, acceleration, sums,
+                                            friction);
     }
     if constexpr (Observe) observables->contact_parts[task] = sums;
   }
@@ -281,7 +316,8 @@ class ContactSet {
   template <bool Observe, class Law>
   void apply_task(std::uint32_t task, const Particles<D>& particles, ConstArrays<D> velocity,
                   const VerletList<D>& list, double strain_rate, const Law& law,
-                  MutableArrays<D> acceleration, StepObservables* observables) const {
+                  MutableArrays<D> acceleration, StepObservables* observables,
+                  const FrictionPass<D>* friction) const {
     const auto& tasks = list.task_begin();
     const double inverse_mass = 1.0 / particles.mass;
     const std::uint32_t* __restrict partner = partner_.get();
@@ -292,7 +328,8 @@ class ContactSet {
     ContactSums sums;
     for (std::uint32_t i = tasks[task]; i < tasks[task + 1]; ++i) {
       add_row_forces<Observe, false, false>(i, partner, normal, overlap, radius, velocity,
-                                            strain_rate, law, inverse_mass, acceleration, sums);
+                                            strain_rate, law, inverse_mass, acceleration, sums,
+                                            friction);
     }
     if constexpr (Observe) observables->contact_parts[task] = sums;
   }
@@ -306,7 +343,15 @@ class ContactSet {
   void add_row_forces(std::uint32_t i, const std::uint32_t* __restrict partner,
                       ConstArrays<D> normal, Overlaps overlap, const double* __restrict radius,
                       ConstArrays<D> velocity, double strain_rate, const Law& law,
-                      double inverse_mass, MutableArrays<D> acceleration, ContactSums& sums) const {
+                      double inverse_mass, MutableArrays<D> acceleration, ContactSums& sums,
+                      const FrictionPass<D>* friction) const {
+    if constexpr (contact::is_frictional_v<Law>) {
+      static_assert(!AtRest, "a frictional law is minimised by its normal part (FIRE)");
+      add_row_frictional_forces<Observe, FromDistance>(i, partner, normal, overlap, radius,
+                                                      velocity, strain_rate, law, inverse_mass,
+                                                      acceleration, sums, *friction);
+      return;
+    }
     std::array<double, D> own_velocity{}, force{};
     if constexpr (!AtRest) {
       for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
@@ -345,6 +390,132 @@ class ContactSet {
       if constexpr (Observe) add_stress_terms(law, f, record, unit, row_sums);
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+    if constexpr (Observe) {
+      row_sums.contacts = row_end_[i] - row_begin_[i];
+      sums.add(row_sums);
+    }
+  }
+
+  // add_row_forces for a frictional law (integrate/friction.hpp): the normal force as for any
+  // law, plus the tangential force with its torques. FromDistance (the step's first evaluation)
+  // also advances each contact's stretch from the pair's history and records the separation;
+  // the pass with `commit` keeps the stretch a slide leaves.
+  template <bool Observe, bool FromDistance, class Law, class Overlaps>
+  void add_row_frictional_forces(std::uint32_t i, const std::uint32_t* __restrict partner,
+                                 ConstArrays<D> normal, Overlaps overlap,
+                                 const double* __restrict radius, ConstArrays<D> velocity,
+                                 double strain_rate, const Law& law, double inverse_mass,
+                                 MutableArrays<D> acceleration, ContactSums& sums,
+                                 const FrictionPass<D>& friction) const {
+    constexpr int S = FrictionPass<D>::S;
+    using Spin = friction::Spin<D>;
+    PairHistory<D, 2 * D>& history = *friction.history;
+    const double inverse_inertia_mass = inverse_mass / Particles<D>::kInertiaFactor;
+    std::array<double, D> own_velocity, force{};
+    Spin own_spin, own_half_spin{}, torque{};
+    for (int d = 0; d < D; ++d) own_velocity[d] = velocity[d][i];
+    for (int a = 0; a < S; ++a) {
+      own_spin[a] = friction.spin[a][i];
+      if constexpr (FromDistance) own_half_spin[a] = friction.half_step_spin[a][i];
+    }
+    const double own_radius = radius[i];
+    ContactSums row_sums;
+    for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
+      const std::uint32_t j = partner[c];
+      std::array<double, D> unit;
+      for (int d = 0; d < D; ++d) unit[d] = normal[d][c];
+      const double contact_distance = own_radius + radius[j];
+      double pair_overlap, distance;
+      if constexpr (FromDistance) {
+        distance = overlap[c];
+        pair_overlap = contact_distance - distance;
+        overlap[c] = pair_overlap;
+      } else {
+        pair_overlap = overlap[c];
+        distance = contact_distance - pair_overlap;
+      }
+      const friction::LeverArms arms = friction::lever_arms(own_radius, radius[j], pair_overlap);
+      Spin other_spin;
+      for (int a = 0; a < S; ++a) other_spin[a] = friction.spin[a][j];
+      // v_i - v_j + gamma_dot r_ij,y e_x: the translational part of the contact velocity.
+      std::array<double, D> translational;
+      for (int d = 0; d < D; ++d) translational[d] = own_velocity[d] - velocity[d][j];
+      translational[0] += strain_rate * distance * unit[1];
+      double normal_velocity = 0.0;
+      for (int d = 0; d < D; ++d) normal_velocity += translational[d] * unit[d];
+      const std::array<double, D> tangential_velocity = friction::tangential_velocity<D>(
+          translational, friction::contact_spin<D>(arms, own_spin, other_spin), unit);
+
+      const std::uint32_t entry = entry_[c];
+      if constexpr (FromDistance) {
+        std::array<double, D> separation, stretch{};
+        for (int d = 0; d < D; ++d) separation[d] = distance * unit[d];
+        if (history.live(entry)) {
+          std::array<double, D> before, previous_stretch;
+          for (int d = 0; d < D; ++d) {
+            previous_stretch[d] = history.values(d)[entry];
+            before[d] = history.values(D + d)[entry];
+          }
+          Spin other_half_spin;
+          for (int a = 0; a < S; ++a) other_half_spin[a] = friction.half_step_spin[a][j];
+          stretch = friction::advance_stretch<D>(
+              previous_stretch, before, separation,
+              friction::contact_spin<D>(arms, own_half_spin, other_half_spin), unit, friction.dt);
+        }
+        for (int d = 0; d < D; ++d) {
+          stretch_[d][c] = stretch[d];
+          history.values(D + d)[entry] = separation[d];
+        }
+        history.touch(entry);
+      }
+      contact::TangentialRecord<D> tangential;
+      tangential.velocity = tangential_velocity;
+      for (int d = 0; d < D; ++d) tangential.stretch[d] = stretch_[d][c];
+
+      const contact::ContactRecord record{pair_overlap, distance, own_radius, radius[j],
+                                          normal_velocity};
+      const contact::NormalForce f = law.evaluate(record);
+      tangential.normal_force = f.elastic + f.dissipative;
+      const contact::TangentialForce<D> ft = law.evaluate_tangential(record, tangential);
+      if (friction.commit) {
+        for (int d = 0; d < D; ++d) history.values(d)[entry] = ft.stretch[d];
+      }
+      std::array<double, D> pair_force;
+      for (int d = 0; d < D; ++d) {
+        const double tangential_force = ft.elastic[d] + ft.dissipative[d];
+        pair_force[d] = tangential_force;
+        const double a = ((f.elastic + f.dissipative) * unit[d] + tangential_force) * inverse_mass;
+        force[d] += a;
+        acceleration[d][j] -= a;
+      }
+      // tau_i = -a_i n x F_t, tau_j = -a_j n x F_t, over c m (FrictionPass).
+      const Spin lever = friction::normal_cross<D>(unit, pair_force);
+      for (int a = 0; a < S; ++a) {
+        const double scaled = lever[a] * inverse_inertia_mass;
+        torque[a] -= arms.own * scaled;
+        friction.torque[a][j] -= arms.other * scaled;
+      }
+      if constexpr (Observe) {
+        add_stress_terms(law, f, record, unit, row_sums);
+        // r_x F_t,y: the tangential force's share of the shear virial (F_t is normal to r, so
+        // it adds nothing to the trace); its spring's energy and the power it dissipates: the
+        // dashpot's, and for a sliding contact the slider's -F_el . v_t (a sticking spring
+        // stores that power instead).
+        const double r_x = distance * unit[0];
+        row_sums.elastic_xy += r_x * ft.elastic[1];
+        row_sums.dissipative_xy += r_x * ft.dissipative[1];
+        row_sums.elastic_energy += law.template tangential_energy<D>(record, ft.stretch);
+        double power = 0.0;
+        for (int d = 0; d < D; ++d) {
+          power -= ft.dissipative[d] * tangential_velocity[d];
+          if (ft.sliding) power -= ft.elastic[d] * tangential_velocity[d];
+        }
+        row_sums.dissipation += power;
+        row_sums.sliding += ft.sliding ? 1 : 0;
+      }
+    }
+    for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
+    for (int a = 0; a < S; ++a) friction.torque[a][i] += torque[a];
     if constexpr (Observe) {
       row_sums.contacts = row_end_[i] - row_begin_[i];
       sums.add(row_sums);
@@ -419,7 +590,7 @@ class ContactSet {
   }
 
   // Slots for a list of `entries` (contacts never outnumber entries); grows only.
-  void reserve(std::size_t grains, std::size_t entries) {
+  void reserve(std::size_t grains, std::size_t entries, bool frictional = false) {
     row_begin_.resize(grains);
     row_end_.resize(grains);
     // Uninitialised storage: the pages of slots never written (a task's tail beyond its
@@ -429,6 +600,12 @@ class ContactSet {
       partner_ = std::make_unique_for_overwrite<std::uint32_t[]>(capacity_);
       overlap_ = std::make_unique_for_overwrite<double[]>(capacity_);
       for (int d = 0; d < D; ++d) normal_[d] = std::make_unique_for_overwrite<double[]>(capacity_);
+      friction_capacity_ = 0;
+    }
+    if (frictional && friction_capacity_ < capacity_) {
+      friction_capacity_ = capacity_;
+      entry_ = std::make_unique_for_overwrite<std::uint32_t[]>(capacity_);
+      for (int d = 0; d < D; ++d) stretch_[d] = std::make_unique_for_overwrite<double[]>(capacity_);
     }
   }
 
@@ -438,6 +615,10 @@ class ContactSet {
   std::array<std::unique_ptr<double[]>, D> normal_;  // per slot: n_ij
   std::unique_ptr<double[]> overlap_;  // per slot: sigma_ij - |r_ij| (within find_task first
                                        // |r_ij|^2, then |r_ij|)
+  // Frictional laws only (prepare's `frictional`):
+  std::size_t friction_capacity_ = 0;
+  std::unique_ptr<std::uint32_t[]> entry_;            // per slot: its list entry
+  std::array<std::unique_ptr<double[]>, D> stretch_;  // per slot: xi_n before a slide
 };
 
 // Contact forces / m in one call (find_and_apply), for callers that evaluate once per

@@ -22,6 +22,13 @@
 // and 0.0432 at dt = 0.01, for one extra force evaluation per step (tests/physics).
 // The streaming drift in step 4 uses the exact strain increment and the midpoint y, so the
 // affine part is integrated exactly whatever gamma(t) is.
+//
+// A frictional law (contact/frictional_contact.hpp) adds the spins w, integrated alongside the
+// velocities in the same way: the predictor w*_n = w_{n-1/2} + (dt/2) alpha_{n-1}, the same
+// corrections (the tangential dashpot depends on the spins as the normal one on the velocities),
+// the kick w_{n+1/2} = w_{n-1/2} + dt alpha_n, with alpha = torque / I. The contacts' stretches
+// are advanced at the first evaluation of each step by the drift from n-1 to n
+// (integrate/friction.hpp), and kept across list rebuilds (neighbor/pair_history.hpp).
 #pragma once
 
 #include <omp.h>
@@ -55,6 +62,22 @@ class SllodLeapfrog {
   const ContactSet<D>& contacts() const { return contacts_; }
   const Law& law() const { return law_; }
 
+  static constexpr bool kFrictional = contact::is_frictional_v<Law>;
+  static constexpr int S = Particles<D>::kSpinComponents;
+
+  // The contacts' history (frictional laws; empty otherwise): the stretch and last separation
+  // of each pair in contact, per entry of the list it was synchronised with.
+  const PairHistory<D, 2 * D>& history() const { return history_; }
+
+  // The state a frictional run's checkpoint needs beyond the grains and the list.
+  template <class Archive>
+  void visit_state(Archive& archive) {
+    if constexpr (kFrictional) {
+      history_.visit_state(archive);
+      archive("history_builds", history_builds_);
+    }
+  }
+
   // Advances from step n to n + 1. With `observables`, the parts of the stress sums at t_n are
   // recorded (the forces of step 2 and the full-step velocity v_n = v_{n-1/2} + dt/2 a_n).
   void step(Particles<D>& particles, LeesEdwards<D>& boundary, VerletList<D>& list, Step n,
@@ -62,10 +85,40 @@ class SllodLeapfrog {
     const std::size_t count = particles.size();
     const double t = time_at(n, dt_);
     boundary.set_time(t);
-    if (list.needs_rebuild()) list.build(particles, boundary);
+    if constexpr (kFrictional) {
+      if (!particles.rotates()) {
+        throw std::invalid_argument("a frictional contact law needs rotating grains");
+      }
+      // A list built elsewhere (the run's first, a restart's) starts with no history.
+      if (history_builds_ != list.builds()) {
+        history_.reset(list);
+        history_builds_ = list.builds();
+      }
+      if (list.needs_rebuild()) {
+        history_.save(list, particles);
+        list.build(particles, boundary);
+        history_.restore(list, particles);
+        history_builds_ = list.builds();
+      }
+      history_.begin_evaluation();
+      for (int a = 0; a < S; ++a) predicted_spin_[a].resize(count);
+      for (int commit = 0; commit < 2; ++commit) {
+        FrictionPass<D>& pass = friction_passes_[commit];
+        for (int a = 0; a < S; ++a) {
+          pass.spin[a] = predicted_spin_[a].data();
+          pass.half_step_spin[a] = particles.spin[a].data();
+          pass.torque[a] = particles.spin_acceleration[a].data();
+        }
+        pass.history = &history_;
+        pass.dt = dt_;
+        pass.commit = commit == 1;
+      }
+    } else {
+      if (list.needs_rebuild()) list.build(particles, boundary);
+    }
     list.update_images(boundary);
     for (int d = 0; d < D; ++d) predicted_[d].resize(count);
-    contacts_.prepare(count, list, observables);
+    contacts_.prepare(count, list, observables, kFrictional);
     if (observables != nullptr) observables->kinetic_parts.resize(kinetic_blocks(count));
     thread_max_displacement_squared_.assign(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
 
@@ -101,6 +154,24 @@ class SllodLeapfrog {
     StepObservables* observables;
   };
 
+  // The spins' share of a grain loop (frictional laws): the torque sums of the evaluation just
+  // made become alpha = torque / I (the pass added tau / (c m); I = c m R^2), then either the
+  // next prediction w* = w + (dt/2) alpha (`kick` false) or the kick w += dt alpha.
+  void advance_spin(Particles<D>& particles, std::size_t i, bool kick) {
+    const double radius = particles.radius[i];
+    const double inverse_squared = 1.0 / (radius * radius);
+    for (int a = 0; a < S; ++a) {
+      const double alpha = particles.spin_acceleration[a][i] * inverse_squared;
+      if (kick) {
+        particles.spin_acceleration[a][i] = alpha;
+        particles.spin[a][i] += dt_ * alpha;
+      } else {
+        predicted_spin_[a][i] = particles.spin[a][i] + 0.5 * dt_ * alpha;
+        particles.spin_acceleration[a][i] = 0.0;
+      }
+    }
+  }
+
   // The body of step(), run by every thread of the team. Each grain loop is fused with its
   // neighbours (the SLLOD term with the next prediction or the kick), element by element in the
   // order of the separate loops, so the bits are those of one loop after another.
@@ -127,14 +198,22 @@ class SllodLeapfrog {
         predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
         particles.acceleration[d][i] = 0.0;
       }
+      if constexpr (kFrictional) {
+        for (int a = 0; a < S; ++a) {
+          predicted_spin_[a][i] = particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
+          particles.spin_acceleration[a][i] = 0.0;
+        }
+      }
     }
     // 2. the evaluations: the first finds the contacts at r_n; `corrections_` fixed-point
     //    updates v*_n = v_{n-1/2} + (dt/2) a_n follow, each with the SLLOD term of the one
     //    before; the last evaluation is the step's force.
     for (int pass = 0; pass <= corrections_; ++pass) {
       const bool last = pass == corrections_;
+      const FrictionPass<D>* friction = nullptr;
+      if constexpr (kFrictional) friction = &friction_passes_[last ? 1 : 0];
       evaluate_in_team(particles, predicted, context.list, strain_rate, pass == 0,
-                       last ? observables : nullptr, acceleration);
+                       last ? observables : nullptr, acceleration, friction);
       if (last) break;
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < count; ++i) {
@@ -143,6 +222,7 @@ class SllodLeapfrog {
           predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
           particles.acceleration[d][i] = 0.0;
         }
+        if constexpr (kFrictional) advance_spin(particles, i, false);
       }
     }
 
@@ -159,6 +239,7 @@ class SllodLeapfrog {
       const std::size_t end = std::min(count, (block + 1) * kKineticBlock);
       for (std::size_t i = block * kKineticBlock; i < end; ++i) {
         ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4)
+        if constexpr (kFrictional) advance_spin(particles, i, true);
         if (observables != nullptr) add_kinetic(particles, i, kinetic);
         double displacement_squared = 0.0;
         for (int d = 0; d < D; ++d) {
@@ -185,19 +266,20 @@ class SllodLeapfrog {
   // their geometry, the corrections reuse them.
   void evaluate_in_team(const Particles<D>& particles, ConstArrays<D> predicted,
                         const VerletList<D>& list, double strain_rate, bool first,
-                        StepObservables* observables, MutableArrays<D> acceleration) {
+                        StepObservables* observables, MutableArrays<D> acceleration,
+                        const FrictionPass<D>* friction) {
     if (first && observables != nullptr) {
       contacts_.template find_and_add_in_team<true>(particles, predicted, list, strain_rate, law_,
-                                                    acceleration, observables);
+                                                    acceleration, observables, friction);
     } else if (first) {
       contacts_.template find_and_add_in_team<false>(particles, predicted, list, strain_rate, law_,
-                                                     acceleration, nullptr);
+                                                     acceleration, nullptr, friction);
     } else if (observables != nullptr) {
       contacts_.template add_in_team<true>(particles, predicted, list, strain_rate, law_,
-                                           acceleration, observables);
+                                           acceleration, observables, friction);
     } else {
       contacts_.template add_in_team<false>(particles, predicted, list, strain_rate, law_,
-                                            acceleration, nullptr);
+                                            acceleration, nullptr, friction);
     }
   }
 
@@ -225,6 +307,10 @@ class SllodLeapfrog {
   Law law_;
   int corrections_;
   std::array<std::vector<double>, D> predicted_;
+  std::array<std::vector<double>, S> predicted_spin_;  // frictional laws: w*_n
+  PairHistory<D, 2 * D> history_;                     // frictional laws
+  std::int64_t history_builds_ = -1;  // the list build the history belongs to
+  std::array<FrictionPass<D>, 2> friction_passes_;  // a step's evaluations: other, last
   ContactSet<D> contacts_;
   std::vector<double> thread_max_displacement_squared_;  // per thread, combined after a step
 };

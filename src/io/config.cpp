@@ -21,6 +21,7 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 #include <system_error>
 #include <utility>
 
@@ -316,7 +317,7 @@ constexpr KeySpec key(std::string_view name) {
                  [](const Config& config) { return write_value((config.*Section).*Field); }};
 }
 
-// A string key left out of `to_toml` while it holds its default, so that the config.toml of a
+// A key left out of `to_toml` while it holds its default, so that the config.toml of a
 // run that does not use it (and the config hash of its checkpoints, and the name of a sweep's
 // shared packing) stays as it was before the key existed.
 template <auto Section, auto Field>
@@ -326,7 +327,7 @@ constexpr KeySpec omitted_when_default(std::string_view name) {
                    read_value(node, (config.*Section).*Field, where);
                  },
                  [](const Config& config) -> std::optional<std::string> {
-                   const std::string& value = (config.*Section).*Field;
+                   const auto& value = (config.*Section).*Field;
                    if (value == (Config{}.*Section).*Field) return std::nullopt;
                    return write_value(value);
                  }};
@@ -344,6 +345,9 @@ constexpr std::array kKeys{
     omitted_when_default<&Config::contact, &ContactConfig::law>("contact.law"),
     key<&Config::contact, &ContactConfig::k>("contact.k"),
     key<&Config::contact, &ContactConfig::eta>("contact.eta"),
+    omitted_when_default<&Config::contact, &ContactConfig::kt>("contact.kt"),
+    omitted_when_default<&Config::contact, &ContactConfig::eta_t>("contact.eta_t"),
+    omitted_when_default<&Config::contact, &ContactConfig::mu>("contact.mu"),
     key<&Config::integrator, &IntegratorConfig::dt>("integrator.dt"),
     key<&Config::integrator, &IntegratorConfig::velocity_corrections>(
         "integrator.velocity_corrections"),
@@ -890,6 +894,26 @@ void validate(const Config& config) {
   }
   check_positive("contact.k", config.contact.k);
   check_non_negative("contact.eta", config.contact.eta);
+  if (contact::law_has_friction(config.contact.law)) {
+    check_positive("contact.kt", config.contact.kt);
+    check_non_negative("contact.eta_t", config.contact.eta_t);
+    // mu = inf: no slider (the conservation tests' sticking contacts).
+    if (!(config.contact.mu >= 0.0)) {
+      fail_range("contact.mu", "mu >= 0 (inf: no sliding)", format_double(config.contact.mu));
+    }
+  } else {
+    const ContactConfig defaults;
+    for (const auto& [key, value, preset] :
+         {std::tuple{"contact.kt", config.contact.kt, defaults.kt},
+          std::tuple{"contact.eta_t", config.contact.eta_t, defaults.eta_t},
+          std::tuple{"contact.mu", config.contact.mu, defaults.mu}}) {
+      if (!(value == preset)) {
+        fail(fmt::format("{}: read by the frictional laws only (\"linear-friction\", "
+                         "\"hertz-mindlin\"); contact.law is {}",
+                         key, quote(config.contact.law)));
+      }
+    }
+  }
 
   // Leapfrog stability of one contact. Two grains of mass m joined by a linear spring k are an
   // oscillator of reduced mass m m / (m + m) = m / 2, so omega0 = sqrt(2 k / m). Leapfrog turns

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "contact/laws.hpp"
 #include "core/strain_protocol.hpp"
 
 namespace granrheo::io {
@@ -44,12 +45,24 @@ struct SystemConfig {
 };
 
 struct ContactConfig {
-  // The contact law (contact/laws.hpp, docs/physics.md): "linear", the paper's spring and
-  // dashpot, or "hertz", F = sqrt(R* delta) (k delta - eta v_n).
+  // The contact law (contact/laws.hpp, docs/physics.md, docs/friction.md): "linear", the
+  // paper's spring and dashpot; "hertz", F = sqrt(R* delta) (k delta - eta v_n); and the two
+  // with Cundall-Strack friction, "linear-friction" and "hertz-mindlin".
   std::string law = "linear";
   double k = 1.0;    // normal spring constant, paper eq. (1)
   double eta = 1.0;  // normal viscous constant, paper eq. (2)
+  // The tangential spring, dashpot and friction coefficient of the frictional laws
+  // (contact/tangential.hpp); read by those laws only. The defaults are LAMMPS's customary
+  // kt = 2/7 k and gamma_t = gamma_n / 2 at k = eta = 1, with mu = 0.5.
+  double kt = 2.0 / 7.0;
+  double eta_t = 0.5;
+  double mu = 0.5;
 };
+
+// The law's constants (contact::make_law) from the config's.
+inline contact::LawParameters contact_law_parameters(const ContactConfig& contact) {
+  return {contact.k, contact.eta, contact.kt, contact.eta_t, contact.mu};
+}
 
 struct IntegratorConfig {
   double dt = 0.2;  // paper: leapfrog with Delta t = 0.2

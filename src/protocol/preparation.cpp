@@ -61,8 +61,9 @@ Packing<D> prepare_packing(const PackingSpec& spec) {
   const auto boundary = LeesEdwards<D>::periodic(packing.box);
   VerletList<D> list(2.0 * packing.particles.max_radius(), spec.skin);
   // The elastic part alone: FIRE finds a minimum of the elastic energy.
-  contact::with_law(contact::make_law(spec.law, spec.k, 0.0), [&](const auto& law) {
-    packing.relaxation = minimize_fire(packing.particles, boundary, list, law, spec.fire);
+  contact::with_law(contact::make_law(spec.law, {.k = spec.k, .eta = 0.0}), [&](const auto& law) {
+    packing.relaxation =
+        minimize_fire(packing.particles, boundary, list, contact::normal_part(law), spec.fire);
   });
   return packing;
 }

@@ -67,7 +67,8 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
       scratch[d].resize(particles.size());
       acceleration[d] = scratch[d].data();
     }
-    contacts.find_and_apply_at_rest(particles, simulation.list, law, acceleration);
+    contacts.find_and_apply_at_rest(particles, simulation.list, contact::normal_part(law),
+                                    acceleration);
     scratch = {};
     const auto weight = [&](std::uint32_t i, std::uint32_t j, double overlap) {
       contact::ContactRecord record;

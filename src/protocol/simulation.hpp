@@ -42,6 +42,11 @@ struct Simulation {
                                            dt, chosen, velocity_corrections);
                                      })),
         law_(law) {
+    // A frictional law's grains rotate (Particles, spins at rest unless they have spins).
+    const bool frictional = contact::with_law(law, [](const auto& chosen) {
+      return contact::is_frictional_v<std::decay_t<decltype(chosen)>>;
+    });
+    if (frictional && !particles.rotates()) particles.enable_rotation();
     boundary.set_time(0.0);
     list.build(particles, boundary);
   }

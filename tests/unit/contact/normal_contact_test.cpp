@@ -141,10 +141,12 @@ TEST(Hertz, CollisionTimeAndLargestOverlapMatchHertz) {
 }
 
 TEST(ContactLaws, NamesMakeTheirLaws) {
-  for (const char* name : kContactLawNames) EXPECT_EQ(law_name(make_law(name, 1.0, 1.0)), name);
-  EXPECT_TRUE(std::holds_alternative<SpringDashpot>(make_law("linear", 1.0, 1.0)));
-  EXPECT_TRUE(std::holds_alternative<HertzDashpotContact>(make_law("hertz", 1.0, 1.0)));
-  EXPECT_THROW(make_law("hooke", 1.0, 1.0), std::invalid_argument);
+  for (const char* name : kContactLawNames) EXPECT_EQ(law_name(make_law(name, {})), name);
+  EXPECT_TRUE(std::holds_alternative<SpringDashpot>(make_law("linear", {})));
+  EXPECT_TRUE(std::holds_alternative<HertzDashpotContact>(make_law("hertz", {})));
+  EXPECT_TRUE(std::holds_alternative<LinearFriction>(make_law("linear-friction", {})));
+  EXPECT_TRUE(std::holds_alternative<HertzMindlin>(make_law("hertz-mindlin", {})));
+  EXPECT_THROW(make_law("hooke", {}), std::invalid_argument);
 }
 
 // linear_dashpot.hpp states e = exp(-pi eta / sqrt(2 m k - eta^2)) for two grains of mass m
