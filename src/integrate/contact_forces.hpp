@@ -80,12 +80,14 @@ struct ContactSums {
 
 // Sums of the kinetic terms over a block of grains, at the full-step peculiar velocity.
 struct KineticSums {
-  double xy = 0.0;     // sum m v_x v_y
-  double trace = 0.0;  // sum m |v|^2
+  double xy = 0.0;          // sum m v_x v_y
+  double trace = 0.0;       // sum m |v|^2
+  double rotational = 0.0;  // sum I |w|^2 (frictional laws; zero otherwise)
 
   void add(const KineticSums& other) {
     xy += other.xy;
     trace += other.trace;
+    rotational += other.rotational;
   }
 };
 

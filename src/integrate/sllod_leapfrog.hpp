@@ -154,22 +154,24 @@ class SllodLeapfrog {
     StepObservables* observables;
   };
 
-  // The spins' share of a grain loop (frictional laws): the torque sums of the evaluation just
-  // made become alpha = torque / I (the pass added tau / (c m); I = c m R^2), then either the
-  // next prediction w* = w + (dt/2) alpha (`kick` false) or the kick w += dt alpha.
-  void advance_spin(Particles<D>& particles, std::size_t i, bool kick) {
+  // The spins' share of the grain loops (frictional laws). The torque sums of the evaluation
+  // just made become alpha = torque / I (the pass added tau / (c m); I = c m R^2); then a
+  // correction predicts w* = w + (dt/2) alpha and zeroes the sums for the next pass, and the
+  // step's last evaluation kicks, w += dt alpha (after the kinetic sums have seen w_n).
+  static void torque_to_spin_acceleration(Particles<D>& particles, std::size_t i) {
     const double radius = particles.radius[i];
     const double inverse_squared = 1.0 / (radius * radius);
+    for (int a = 0; a < S; ++a) particles.spin_acceleration[a][i] *= inverse_squared;
+  }
+  void predict_spin(Particles<D>& particles, std::size_t i) {
+    torque_to_spin_acceleration(particles, i);
     for (int a = 0; a < S; ++a) {
-      const double alpha = particles.spin_acceleration[a][i] * inverse_squared;
-      if (kick) {
-        particles.spin_acceleration[a][i] = alpha;
-        particles.spin[a][i] += dt_ * alpha;
-      } else {
-        predicted_spin_[a][i] = particles.spin[a][i] + 0.5 * dt_ * alpha;
-        particles.spin_acceleration[a][i] = 0.0;
-      }
+      predicted_spin_[a][i] = particles.spin[a][i] + 0.5 * dt_ * particles.spin_acceleration[a][i];
+      particles.spin_acceleration[a][i] = 0.0;
     }
+  }
+  void kick_spin(Particles<D>& particles, std::size_t i) const {
+    for (int a = 0; a < S; ++a) particles.spin[a][i] += dt_ * particles.spin_acceleration[a][i];
   }
 
   // The body of step(), run by every thread of the team. Each grain loop is fused with its
@@ -222,7 +224,7 @@ class SllodLeapfrog {
           predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
           particles.acceleration[d][i] = 0.0;
         }
-        if constexpr (kFrictional) advance_spin(particles, i, false);
+        if constexpr (kFrictional) predict_spin(particles, i);
       }
     }
 
@@ -239,8 +241,9 @@ class SllodLeapfrog {
       const std::size_t end = std::min(count, (block + 1) * kKineticBlock);
       for (std::size_t i = block * kKineticBlock; i < end; ++i) {
         ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4)
-        if constexpr (kFrictional) advance_spin(particles, i, true);
+        if constexpr (kFrictional) torque_to_spin_acceleration(particles, i);
         if (observables != nullptr) add_kinetic(particles, i, kinetic);
+        if constexpr (kFrictional) kick_spin(particles, i);
         double displacement_squared = 0.0;
         for (int d = 0; d < D; ++d) {
           const double v = particles.velocity[d][i] + dt_ * particles.acceleration[d][i];
@@ -301,6 +304,18 @@ class SllodLeapfrog {
     for (int d = 0; d < D; ++d) squared += v[d] * v[d];
     kinetic.xy += particles.mass * v[0] * v[1];
     kinetic.trace += particles.mass * squared;
+    if constexpr (kFrictional) {
+      // w_n = w_{n-1/2} + (dt/2) alpha_n (advance_spin has made alpha_n, not yet kicked: the
+      // kick loop calls this before the kick) and I = c m R^2.
+      double spin_squared = 0.0;
+      for (int a = 0; a < S; ++a) {
+        const double w = particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
+        spin_squared += w * w;
+      }
+      const double radius = particles.radius[i];
+      kinetic.rotational +=
+          Particles<D>::kInertiaFactor * particles.mass * radius * radius * spin_squared;
+    }
   }
 
   double dt_;

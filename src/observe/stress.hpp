@@ -27,7 +27,7 @@ struct StressSample {
   double shear_stress_kinetic = 0.0;      // S_kin
   double pressure = 0.0;                  // P
   double elastic_energy = 0.0;            // sum of contact energies
-  double kinetic_energy = 0.0;            // sum of m |v|^2 / 2 (peculiar)
+  double kinetic_energy = 0.0;            // sum of m |v|^2 / 2 (peculiar) + I |w|^2 / 2
   double dissipation_rate = 0.0;          // D: power taken out by the dashpots, sum eta v_ij^2
   double contact_number = 0.0;            // Z: mean number of contacts per grain
   double max_overlap_ratio = 0.0;         // largest overlap / smaller diameter of its pair
@@ -49,7 +49,8 @@ StressSample reduce_stress(const StepObservables& parts, std::size_t grains, dou
       sample.shear_stress_elastic + sample.shear_stress_dissipative + sample.shear_stress_kinetic;
   sample.pressure = (contact.virial_trace + kinetic.trace) / (D * volume);
   sample.elastic_energy = contact.elastic_energy;
-  sample.kinetic_energy = 0.5 * kinetic.trace;
+  // Rotation only with friction; without, the sum is zero and E_kin keeps its bits.
+  sample.kinetic_energy = 0.5 * kinetic.trace + 0.5 * kinetic.rotational;
   sample.dissipation_rate = contact.dissipation;
   sample.max_overlap_ratio = contact.max_overlap_ratio;
   // Each contact counts for both of its grains.
