@@ -215,5 +215,110 @@ TEST(Friction, EnergyConservedToSecondOrderWithoutDashpots) {
   EXPECT_LT(coarse / fine, 5.0);
 }
 
+// 4. Linear and angular momentum through a tilted Lees-Edwards image (gamma = 0.3, at rest), in
+//    an oblique collision with spins in every direction, dashpots and a slider (eta = 1,
+//    eta_t = 1/2, mu = 0.3). The forces of a pair are opposite, so the total momentum stays
+//    zero; the torques are -a_i n x F_t and -a_j n x F_t with a_i + a_j = |r_ij|, so they cancel
+//    the moment r_ij x F_t of the pair's forces, and the leapfrog's angular momentum
+//    L_{n+1/2} = sum r_{n+1} x m v_{n+1/2} + I w_{n+1/2} (unchanged by the drift, changed by the
+//    kick by dt times the total moment) is conserved to round-off: about the centre of mass,
+//    L = (m/2) r_ij x (v_i - v_j) + I (w_i + w_j), with r_ij through the image: to 1e-13,
+//    against L ~ 0.05.
+template <int D>
+void expect_momenta_conserved_through_image() {
+  constexpr double side = 6.0, strain = 0.3;
+  using Spin = std::array<double, Particles<D>::kSpinComponents>;
+  Vec<D> a, b, r;
+  a.fill(3.0);
+  a[1] = 0.2;
+  if constexpr (D == 3) {
+    r = {0.35, 0.55, -0.25};
+  } else {
+    r = {0.35, 0.6};
+  }
+  for (int d = 0; d < D; ++d) b[d] = a[d] - r[d] - 0.05 * r[d];  // a gap of 5% along r
+  b[1] += side;
+  b[0] = std::fmod(b[0] + strain * side, side);  // the image one period up, shifted by gamma L_y
+  auto particles = testing::grains_at<D>({a, b}, {0.5, 0.5});
+  Vec<D> v;
+  if constexpr (D == 3) {
+    v = {-0.04, -0.06, 0.05};
+  } else {
+    v = {-0.04, -0.06};
+  }
+  for (int d = 0; d < D; ++d) {
+    particles.velocity[d][0] = v[d];
+    particles.velocity[d][1] = -v[d];
+  }
+  const contact::AnyLaw law =
+      contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+  LeesEdwards<D> boundary(
+      Box<D>::cube(side), [](double) { return strain; }, [](double) { return 0.0; });
+  protocol::Simulation<D> simulation(std::move(particles), std::move(boundary), law, 0.05, 0.3, 1);
+  Spin w0, w1;
+  if constexpr (D == 3) {
+    w0 = {0.3, -0.2, 0.1};
+    w1 = {-0.1, 0.25, 0.2};
+  } else {
+    w0 = {0.3};
+    w1 = {-0.2};
+  }
+  const auto& p = simulation.particles;
+  for (std::size_t a_ = 0; a_ < w0.size(); ++a_) {
+    simulation.particles.spin[a_][testing::index_of(p, 0)] = w0[a_];
+    simulation.particles.spin[a_][testing::index_of(p, 1)] = w1[a_];
+  }
+  const double inertia = Particles<D>::kInertiaFactor * 0.25;
+  const auto angular_momentum = [&] {
+    const std::size_t i = testing::index_of(p, 0), j = testing::index_of(p, 1);
+    Vec<D> separation, relative;
+    for (int d = 0; d < D; ++d) {
+      separation[d] = p.position[d][i] - p.position[d][j];
+      relative[d] = 0.5 * (p.velocity[d][i] - p.velocity[d][j]);
+    }
+    separation = simulation.boundary.minimum_image(separation);
+    Spin l;
+    if constexpr (D == 3) {
+      l = {separation[1] * relative[2] - separation[2] * relative[1],
+           separation[2] * relative[0] - separation[0] * relative[2],
+           separation[0] * relative[1] - separation[1] * relative[0]};
+    } else {
+      l = {separation[0] * relative[1] - separation[1] * relative[0]};
+    }
+    for (std::size_t k = 0; k < l.size(); ++k) l[k] += inertia * (p.spin[k][i] + p.spin[k][j]);
+    return l;
+  };
+  const Spin before = angular_momentum();
+  Step contact_steps = 0;
+  double largest_change = 0.0, largest_spin_change = 0.0;
+  for (Step n = 0; n < 400; ++n) {
+    const StressSample sample = simulation.step_observed(n);
+    if (sample.contact_number > 0.0) ++contact_steps;
+    const Spin now = angular_momentum();
+    for (std::size_t k = 0; k < now.size(); ++k) {
+      largest_change = std::max(largest_change, std::abs(now[k] - before[k]));
+      const double spin_now = p.spin[k][testing::index_of(p, 0)];
+      largest_spin_change = std::max(largest_spin_change, std::abs(spin_now - w0[k]));
+    }
+    for (int d = 0; d < D; ++d) {
+      EXPECT_EQ(p.velocity[d][0] + p.velocity[d][1], 0.0) << "step " << n;
+    }
+  }
+  std::cout << "[momenta] D=" << D << " contact " << contact_steps << " steps, |dL| <= "
+            << largest_change << ", |dw_0| up to " << largest_spin_change << "\n";
+  EXPECT_GT(contact_steps, 20);
+  EXPECT_GT(largest_spin_change, 1e-2);
+  // Round-off: the separation is a difference of positions of size L = 6 (~1e-15 each), and
+  // 400 steps add to it; a lever arm of R instead of R - delta/2 would break L by ~1e-3.
+  EXPECT_LT(largest_change, 1e-13);
+}
+
+TEST(Friction, MomentaConservedThroughTiltedImageSpheres) {
+  expect_momenta_conserved_through_image<3>();
+}
+TEST(Friction, MomentaConservedThroughTiltedImageDisks) {
+  expect_momenta_conserved_through_image<2>();
+}
+
 }  // namespace
 }  // namespace granrheo

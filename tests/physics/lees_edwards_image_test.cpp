@@ -64,7 +64,9 @@ PairSetup<D> setup() {
 }
 
 template <int D>
-protocol::Simulation<D> make_simulation(const PairSetup<D>& s, double gamma0, bool across) {
+protocol::Simulation<D> make_simulation(const PairSetup<D>& s, double gamma0, bool across,
+                                        const contact::AnyLaw& law = contact::spring_dashpot(1.0,
+                                                                                             1.0)) {
   Vec<D> a = s.a_position;
   Vec<D> b;
   if (across) {
@@ -85,8 +87,7 @@ protocol::Simulation<D> make_simulation(const PairSetup<D>& s, double gamma0, bo
       Box<D>::cube(kSide), [gamma0](double t) { return gamma0 + kRate * t; },
       [](double) { return kRate; });
   // No velocity correction: the first force evaluation sees exactly the velocities set here.
-  return protocol::Simulation<D>(std::move(particles), std::move(boundary),
-                                 contact::spring_dashpot(1.0, 1.0), kImageDt, 0.3, 0);
+  return protocol::Simulation<D>(std::move(particles), std::move(boundary), law, kImageDt, 0.3, 0);
 }
 
 template <int D>
@@ -214,6 +215,103 @@ void expect_periodic_contact_through_each_face() {
       EXPECT_NEAR(force[d], d == axis ? 0.7 : 0.0, 1e-12) << "axis " << axis << ", component " << d;
     }
   }
+}
+
+// A frictional contact across the boundary: the twins also spin alike, and their contact
+// points slip by the same full relative velocity, so the tangential force, the torques and the
+// stretch kept across the rebuilds (and their wraps) are the same for both pairs. An
+// engine that left the streaming difference gamma_dot L_y out of the slip, or lost the stretch
+// at a rebuild or a wrap, would part the twins.
+template <int D>
+void expect_same_frictional_collision(double gamma0) {
+  const PairSetup<D> s = setup<D>();
+  const contact::AnyLaw law =
+      contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+  auto across = make_simulation<D>(s, gamma0, true, law);
+  auto inside = make_simulation<D>(s, gamma0, false, law);
+  for (auto* simulation : {&across, &inside}) {
+    auto& p = simulation->particles;
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      p.spin[a][testing::index_of(p, 0)] = 0.2 - 0.1 * a;
+      p.spin[a][testing::index_of(p, 1)] = -0.1 + 0.15 * a;
+    }
+  }
+  // The first step by hand (no velocity correction: it sees the velocities and spins set here;
+  // no stretch yet): v_c = (v_A - v_B) + gamma_dot dr_y e_x - (a_A w_A + a_B w_B) x n, with
+  // a = R - delta/2, F = (k delta - eta v_n) n - eta_t v_t, unless |F_t| > mu |F_n|.
+  {
+    const double distance = norm<D>(s.separation);
+    const double overlap = s.a_radius + s.b_radius - distance;
+    Vec<D> n, vc;
+    for (int d = 0; d < D; ++d) n[d] = s.separation[d] / distance;
+    const double arm_a = s.a_radius - 0.5 * overlap, arm_b = s.b_radius - 0.5 * overlap;
+    std::array<double, 3> w{}, n3{};  // a_A w_A + a_B w_B and n, as 3-vectors
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      const int axis = D == 2 ? 2 : a;
+      w[axis] = arm_a * (0.2 - 0.1 * a) + arm_b * (-0.1 + 0.15 * a);
+    }
+    for (int d = 0; d < D; ++d) n3[d] = n[d];
+    const std::array<double, 3> w_cross_n = {w[1] * n3[2] - w[2] * n3[1],
+                                             w[2] * n3[0] - w[0] * n3[2],
+                                             w[0] * n3[1] - w[1] * n3[0]};
+    for (int d = 0; d < D; ++d) vc[d] = s.a_velocity[d] - s.b_velocity[d] - w_cross_n[d];
+    vc[0] += kRate * s.separation[1];
+    const double v_n = dot<D>(vc, n);
+    const double f_n = overlap - v_n;
+    Vec<D> f_t;
+    for (int d = 0; d < D; ++d) f_t[d] = -0.5 * (vc[d] - v_n * n[d]);
+    const double f_t_size = norm<D>(f_t);
+    ASSERT_GT(f_t_size, 0.01);
+    if (f_t_size > 0.3 * std::abs(f_n)) {
+      for (int d = 0; d < D; ++d) f_t[d] *= 0.3 * std::abs(f_n) / f_t_size;
+    }
+    across.step(0);
+    inside.step(0);
+    for (const auto* simulation : {&across, &inside}) {
+      const Vec<D> acceleration = acceleration_of(simulation->particles, 0);
+      for (int d = 0; d < D; ++d) {
+        double expected = f_n * n[d] + f_t[d];
+        if (d == 0) expected -= kRate * s.a_velocity[1];
+        EXPECT_NEAR(acceleration[d], expected, 1e-12) << "component " << d;
+      }
+    }
+  }
+  double largest_torque = 0.0;
+  std::int64_t builds_in_contact = 0;
+  for (Step n = 1; n < 400; ++n) {
+    const std::int64_t builds = across.list.builds();
+    const StressSample sample = across.step_observed(n);
+    inside.step(n);
+    if (sample.contact_number > 0.0) builds_in_contact += across.list.builds() - builds;
+    const auto& p = across.particles;
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      largest_torque =
+          std::max(largest_torque, std::abs(p.spin_acceleration[a][testing::index_of(p, 0)]));
+    }
+  }
+  EXPECT_GE(builds_in_contact, 1);  // the stretch was carried across a rebuild
+  EXPECT_GT(largest_torque, 1e-2);
+  const auto& pa = across.particles;
+  const auto& pi = inside.particles;
+  for (std::uint32_t id : {0u, 1u}) {
+    for (int d = 0; d < D; ++d) {
+      EXPECT_NEAR(velocity_of(pa, id)[d], velocity_of(pi, id)[d], 1e-9);
+    }
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      EXPECT_NEAR(pa.spin[a][testing::index_of(pa, id)], pi.spin[a][testing::index_of(pi, id)],
+                  1e-9);
+    }
+  }
+}
+
+TEST(LeesEdwardsImage, FrictionalContactAcrossBoundaryIn3D) {
+  expect_same_frictional_collision<3>(0.3);
+  expect_same_frictional_collision<3>(1.9);
+}
+
+TEST(LeesEdwardsImage, FrictionalContactAcrossBoundaryIn2D) {
+  expect_same_frictional_collision<2>(0.3);
+  expect_same_frictional_collision<2>(1.9);
 }
 
 TEST(PeriodicImage, ContactThroughEachFaceIn3D) { expect_periodic_contact_through_each_face<3>(); }
