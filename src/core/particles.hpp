@@ -88,13 +88,15 @@ struct Particles {
     archive("radius", radius);
     archive("id", id);
     archive("mass", mass);
-    // Only a rotating state has spins: a reader enables rotation first (from the contact law),
-    // and the frictionless state's bytes are those of before there were spins.
-    if (rotates()) {
-      for (int a = 0; a < kSpinComponents; ++a) {
-        archive("spin", spin[a]);
-        archive("spin_acceleration", spin_acceleration[a]);
-      }
+  }
+
+  // The spins, for a frictional run's checkpoint (a section of their own, after the rest, so
+  // that a frictionless state's bytes are those of before there were spins).
+  template <class Archive>
+  void visit_spins(Archive& archive) {
+    for (int a = 0; a < kSpinComponents; ++a) {
+      archive("spin", spin[a]);
+      archive("spin_acceleration", spin_acceleration[a]);
     }
   }
 

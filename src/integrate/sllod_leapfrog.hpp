@@ -78,6 +78,18 @@ class SllodLeapfrog {
     }
   }
 
+  // Whether the state read by visit_state belongs to `list` (a checkpoint's consistency check):
+  // a frictional history for the list's current build, one slot per entry, or none yet (before
+  // the first step).
+  bool state_fits(const VerletList<D>& list) const {
+    if constexpr (kFrictional) {
+      if (history_builds_ == -1) return true;
+      return history_builds_ == list.builds() && history_.fits(list);
+    } else {
+      return true;
+    }
+  }
+
   // Advances from step n to n + 1. With `observables`, the parts of the stress sums at t_n are
   // recorded (the forces of step 2 and the full-step velocity v_n = v_{n-1/2} + dt/2 a_n).
   void step(Particles<D>& particles, LeesEdwards<D>& boundary, VerletList<D>& list, Step n,

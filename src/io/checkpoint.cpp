@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string_view>
 
 #include "io/packing_file.hpp"
@@ -36,6 +37,20 @@ void check_sample(const CheckpointImage& image, const SampleCheckpoint& sample,
     if (!std::isfinite(edge) || edge <= 0.0) fail("a box edge is not positive");
   }
   if (const std::string problem = grains_problem(particles); !problem.empty()) fail(problem);
+  if (particles.rotates()) {
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      if (particles.spin[a].size() != particles.size() ||
+          particles.spin_acceleration[a].size() != particles.size()) {
+        fail("not one spin per grain");
+      }
+      for (std::size_t i = 0; i < particles.size(); ++i) {
+        if (!std::isfinite(particles.spin[a][i]) ||
+            !std::isfinite(particles.spin_acceleration[a][i])) {
+          fail("a spin is not finite");
+        }
+      }
+    }
+  }
 }
 
 template <int D>
@@ -92,15 +107,38 @@ std::uint64_t config_hash(const Config& config) {
   return fnv1a(to_toml(physics));
 }
 
+namespace {
+
 template <int D>
-std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
-                              Particles<D>& particles, VerletList<D>& list) {
+std::string encode(std::uint64_t config_hash, SampleCheckpoint& sample, Particles<D>& particles,
+                   VerletList<D>& list, protocol::Simulation<D>* simulation) {
   std::string bytes = begin_file(kFormat, static_cast<std::uint32_t>(D),
                                  {config_hash, static_cast<std::uint64_t>(sample.run.step)});
   FieldWriter writer(bytes);
   visit_checkpoint<FieldWriter, D>(writer, sample, particles, list);
+  if (simulation != nullptr && particles.rotates()) {
+    simulation->with_integrator(
+        [&](auto& integrator) { visit_friction(writer, particles, integrator); });
+  }
   finish_file(kFormat, bytes);
   return bytes;
+}
+
+}  // namespace
+
+template <int D>
+std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
+                              protocol::Simulation<D>& simulation) {
+  return encode<D>(config_hash, sample, simulation.particles, simulation.list, &simulation);
+}
+
+template <int D>
+std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
+                              Particles<D>& particles, VerletList<D>& list) {
+  if (particles.rotates()) {
+    throw std::invalid_argument("a rotating state's checkpoint needs its simulation");
+  }
+  return encode<D>(config_hash, sample, particles, list, nullptr);
 }
 
 CheckpointImage parse_checkpoint(std::string bytes, const std::string& name) {
@@ -141,13 +179,29 @@ void check_checkpoint_config(const CheckpointImage& image, const Config& config)
 
 template <int D>
 void read_checkpoint(const CheckpointImage& image, SampleCheckpoint& sample,
-                     Particles<D>& particles, VerletList<D>& list) {
+                     Particles<D>& particles, VerletList<D>& list,
+                     protocol::Simulation<D>* simulation) {
   if (image.header.dimension != static_cast<std::uint32_t>(D)) {
     throw CheckpointError(fmt::format("{}: written for a {}D run, read as {}D", image.name,
                                       image.header.dimension, D));
   }
   Reader reader(payload_of(image), image.name);
   visit_checkpoint<Reader, D>(reader, sample, particles, list);
+  const bool rotating = simulation != nullptr && simulation->particles.rotates();
+  if (reader.left() > 0 && simulation == nullptr) {
+    // The first pass: the spins into the grains, the history checked and dropped (both
+    // frictional laws keep the same history).
+    SllodLeapfrog<D, contact::LinearFriction> scratch(1.0, contact::LinearFriction{}, 0);
+    visit_friction(reader, particles, scratch);
+    if (!scratch.state_fits(list)) reader.fail("the contact history does not fit the list");
+  } else if (reader.left() > 0 && rotating) {
+    simulation->with_integrator([&](auto& integrator) {
+      visit_friction(reader, particles, integrator);
+      if (!integrator.state_fits(list)) reader.fail("the contact history does not fit the list");
+    });
+  } else if (rotating) {
+    reader.fail("no spins or contact history: written by a frictionless run");
+  }
   reader.finish();
   check_sample<D>(image, sample, particles);
   check_list<D>(image, particles.size(), list);
@@ -172,17 +226,21 @@ protocol::Packing<D> checkpoint_packing(const CheckpointImage& image, SampleChec
 template <int D>
 void restore_checkpoint(const CheckpointImage& image, protocol::Simulation<D>& simulation,
                         SampleCheckpoint& sample) {
-  read_checkpoint<D>(image, sample, simulation.particles, simulation.list);
+  read_checkpoint<D>(image, sample, simulation.particles, simulation.list, &simulation);
 }
 
+template std::string encode_checkpoint<2>(std::uint64_t, SampleCheckpoint&,
+                                          protocol::Simulation<2>&);
 template std::string encode_checkpoint<2>(std::uint64_t, SampleCheckpoint&, Particles<2>&,
                                           VerletList<2>&);
 template std::string encode_checkpoint<3>(std::uint64_t, SampleCheckpoint&, Particles<3>&,
                                           VerletList<3>&);
+template std::string encode_checkpoint<3>(std::uint64_t, SampleCheckpoint&,
+                                          protocol::Simulation<3>&);
 template void read_checkpoint<2>(const CheckpointImage&, SampleCheckpoint&, Particles<2>&,
-                                 VerletList<2>&);
+                                 VerletList<2>&, protocol::Simulation<2>*);
 template void read_checkpoint<3>(const CheckpointImage&, SampleCheckpoint&, Particles<3>&,
-                                 VerletList<3>&);
+                                 VerletList<3>&, protocol::Simulation<3>*);
 template protocol::Packing<2> checkpoint_packing<2>(const CheckpointImage&, SampleCheckpoint&);
 template protocol::Packing<3> checkpoint_packing<3>(const CheckpointImage&, SampleCheckpoint&);
 template void restore_checkpoint<2>(const CheckpointImage&, protocol::Simulation<2>&,

@@ -90,6 +90,15 @@ void visit_checkpoint(Archive& archive, SampleCheckpoint& sample, Particles<D>& 
   list.visit_state(archive);
 }
 
+// A frictional run's section, after the list: the spins and the integrator's contact history
+// (SllodLeapfrog::visit_state). A frictionless checkpoint ends before it, so its bytes are
+// those of before there was friction; a reader finds the section by the bytes left.
+template <class Archive, int D, class Integrator>
+void visit_friction(Archive& archive, Particles<D>& particles, Integrator& integrator) {
+  particles.visit_spins(archive);
+  integrator.visit_state(archive);
+}
+
 // The hash of the config as far as it decides the physics and the outputs: its TOML text with
 // output.dir and the checkpoint cadence blanked, so that a moved directory or another
 // checkpoint interval still resumes.
@@ -109,6 +118,11 @@ struct CheckpointImage {
   std::string name;  // file name for messages
 };
 
+// A run's checkpoint: the grains and the list, and a frictional run's spins and history.
+template <int D>
+std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
+                              protocol::Simulation<D>& simulation);
+// Grains and a list without friction.
 template <int D>
 std::string encode_checkpoint(std::uint64_t config_hash, SampleCheckpoint& sample,
                               Particles<D>& particles, VerletList<D>& list);
@@ -123,9 +137,12 @@ CheckpointImage load_checkpoint(const std::string& path);
 void check_checkpoint_config(const CheckpointImage& image, const Config& config);
 
 // The whole payload, checked for consistency (array lengths, list indices, finite grains).
+// `simulation`: the one whose integrator takes a frictional run's history; without it, the
+// history is read and checked, then dropped (checkpoint_packing).
 template <int D>
 void read_checkpoint(const CheckpointImage& image, SampleCheckpoint& sample,
-                     Particles<D>& particles, VerletList<D>& list);
+                     Particles<D>& particles, VerletList<D>& list,
+                     protocol::Simulation<D>* simulation = nullptr);
 
 // First pass of a restart: the grains, box and FIRE result as a Packing, and the sample state.
 template <int D>

@@ -240,7 +240,7 @@ void RunDirectory::save_checkpoint(int k, protocol::Simulation<D>& simulation,
                                simulation.boundary.box().length.end());
   write_file_atomically(
       checkpoint_path(k),
-      encode_checkpoint<D>(hash_, checkpoint, simulation.particles, simulation.list));
+      encode_checkpoint<D>(hash_, checkpoint, simulation));
   sample.checkpoint_step = state.step;
 }
 

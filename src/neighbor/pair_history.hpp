@@ -39,15 +39,23 @@ class PairHistory {
 
   // The stamp of the evaluation now finding contacts: entries with the previous stamp hold the
   // live values. Called once per step, before the contacts are found.
-  std::uint32_t begin_evaluation() { return ++current_; }
-  std::uint32_t current() const { return current_; }
-  bool live(std::size_t entry) const { return stamp_[entry] + 1 == current_; }
+  // The stamps are the low 32 bits of the evaluation count: a list is rebuilt long before they
+  // could wrap around to an old entry's.
+  void begin_evaluation() { ++current_; }
+  bool live(std::size_t entry) const { return stamp_[entry] + 1u == stamp(); }
   // Marks an entry in contact at this evaluation.
-  void touch(std::size_t entry) { stamp_[entry] = current_; }
+  void touch(std::size_t entry) { stamp_[entry] = stamp(); }
+
+  // Whether the history has one slot per entry of `list` (a checkpoint's consistency check).
+  bool fits(const VerletList<D>& list) const {
+    for (int k = 0; k < K; ++k) {
+      if (values_[k].size() != list.pair_entries()) return false;
+    }
+    return stamp_.size() == list.pair_entries();
+  }
 
   double* values(int k) { return values_[k].data(); }
   const double* values(int k) const { return values_[k].data(); }
-  std::uint32_t* stamps() { return stamp_.data(); }
 
   // Before list.build: the live values keyed by the ids of their grains.
   void save(const VerletList<D>& list, const Particles<D>& particles) {
@@ -57,7 +65,7 @@ class PairHistory {
     const std::size_t grains = particles.size();
     for (std::size_t i = 0; i < grains; ++i) {
       for (std::uint32_t entry = offsets[i]; entry < offsets[i + 1]; ++entry) {
-        if (stamp_[entry] != current_) continue;
+        if (stamp_[entry] != stamp()) continue;
         Saved saved;
         const std::uint32_t a = particles.id[i];
         const std::uint32_t b = particles.id[neighbors[entry]];
@@ -89,7 +97,7 @@ class PairHistory {
         const std::uint64_t key = swapped ? pair_key(b, a) : pair_key(a, b);
         const auto found = std::ranges::lower_bound(saved_, key, {}, &Saved::key);
         if (found == saved_.end() || found->key != key) continue;
-        stamp_[entry] = current_;
+        stamp_[entry] = stamp();
         for (int k = 0; k < K; ++k) {
           values_[k][entry] = swapped ? -found->values[k] : found->values[k];
         }
@@ -106,6 +114,8 @@ class PairHistory {
   }
 
  private:
+  std::uint32_t stamp() const { return static_cast<std::uint32_t>(current_); }
+
   static std::uint64_t pair_key(std::uint32_t lower, std::uint32_t upper) {
     return (static_cast<std::uint64_t>(lower) << 32) | upper;
   }
@@ -117,7 +127,7 @@ class PairHistory {
 
   std::array<std::vector<double>, K> values_;
   std::vector<std::uint32_t> stamp_;  // per entry: the evaluation that last found it in contact
-  std::uint32_t current_ = 1;
+  std::uint64_t current_ = 1;
   std::vector<Saved> saved_;  // scratch of save() and restore(); keeps its capacity
 };
 

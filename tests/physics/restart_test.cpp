@@ -9,6 +9,8 @@
 //    rebuilds (three under the sanitizers, GRANRHEO_SANITIZED, which run some 5x slower), in the
 //    middle of those lists' lives, and around the cycle boundary;
 //  - one run stopped several times at irregular steps.
+// The same for a frictional law (linear-friction), whose spins and contact history (kept across
+// the rebuilds) the checkpoint carries too.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -52,6 +54,10 @@ std::vector<std::string> digest(protocol::Simulation<D>& simulation) {
   StateDigest archive;
   simulation.particles.visit_state(archive);
   simulation.list.visit_state(archive);
+  if (simulation.particles.rotates()) {
+    simulation.particles.visit_spins(archive);
+    simulation.with_integrator([&](auto& integrator) { integrator.visit_state(archive); });
+  }
   return archive.fields;
 }
 
@@ -89,7 +95,8 @@ constexpr std::uint64_t kConfigHash = 0x5eed;
 template <int D>
 class RestartTest {
  public:
-  explicit RestartTest(StrainProtocol strain = StrainProtocol::oscillatory(0.5, 0.2, 2.0, 0.5)) {
+  explicit RestartTest(StrainProtocol strain = StrainProtocol::oscillatory(0.5, 0.2, 2.0, 0.5),
+                       contact::AnyLaw law = contact::spring_dashpot(1.0, 1.0)) {
     const double phi = D == 3 ? 0.67 : 0.87;
     // A loosely relaxed packing is enough: the test is about the bits, not the jamming.
     protocol::PackingSpec spec = testing::paper_mix(500, phi, 7);
@@ -97,6 +104,7 @@ class RestartTest {
     spec.fire.max_iterations = 20000;
     packing_ = protocol::prepare_packing<D>(spec);
     run_.strain = std::move(strain);  // default: period 31.4, 157 steps of dt = 0.2
+    run_.law = law;
     run_.output_every = 3;
   }
 
@@ -122,7 +130,7 @@ class RestartTest {
         sample.box_length.assign(simulation.boundary.box().length.begin(),
                                  simulation.boundary.box().length.end());
         checkpoint =
-            io::encode_checkpoint<D>(kConfigHash, sample, simulation.particles, simulation.list);
+            io::encode_checkpoint<D>(kConfigHash, sample, simulation);
         if (state.step == steps()) outcome.final_state = digest(simulation);
       };
       protocol::Packing<D> packing = packing_;
@@ -185,8 +193,9 @@ void expect_same(const Outcome<D>& reference, const Outcome<D>& resumed, const s
 }
 
 template <int D>
-void check_every_kind_of_interruption() {
-  RestartTest<D> test;
+void check_every_kind_of_interruption(
+    const contact::AnyLaw& law = contact::spring_dashpot(1.0, 1.0)) {
+  RestartTest<D> test(StrainProtocol::oscillatory(0.5, 0.2, 2.0, 0.5), law);
   const Step steps = test.steps();
   const Outcome<D> reference = test.run_with_stops({}, false, true);
   ASSERT_EQ(reference.interruptions, 0);
@@ -248,6 +257,16 @@ void check_every_kind_of_interruption() {
 }
 
 TEST(Restart, ResumedRunIsBitIdentical3D) { check_every_kind_of_interruption<3>(); }
+
+TEST(Restart, FrictionalResumedRunIsBitIdentical3D) {
+  check_every_kind_of_interruption<3>(
+      contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.5}});
+}
+
+TEST(Restart, FrictionalResumedRunIsBitIdentical2D) {
+  check_every_kind_of_interruption<2>(
+      contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.5}});
+}
 
 // The other protocols: interruptions around the steps where the protocol changes its law (the
 // end of a step strain's ramp, the start of a sweep's next point) and a few irregular ones.

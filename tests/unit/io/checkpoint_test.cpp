@@ -56,7 +56,7 @@ struct Fixture {
     sample.seed = 3;
     sample.relaxation = {42, 1e-11, true};
     sample.box_length = {packing.box.length[0], packing.box.length[1]};
-    bytes = encode_checkpoint<2>(kHash, sample, simulation->particles, simulation->list);
+    bytes = encode_checkpoint<2>(kHash, sample, *simulation);
   }
 
   static constexpr std::uint64_t kHash = 0x1234abcd;

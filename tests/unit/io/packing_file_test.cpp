@@ -127,10 +127,14 @@ TEST(PackingFile, KeepsTheContactLaw) {
   EXPECT_NO_THROW(check_packing_config(loaded, config));
   // The file holds the law's position in kContactLawNames: positions never change.
   EXPECT_STREQ(contact::kContactLawNames[1], "hertz");
-  // A law this granrheo does not know (a later one's file) is refused.
+  EXPECT_STREQ(contact::kContactLawNames[2], "linear-friction");
+  EXPECT_STREQ(contact::kContactLawNames[3], "hertz-mindlin");
+  // A law this granrheo does not know (a later one's file: the first position after the list)
+  // is refused.
   spec.law = "a-later-law";
   expect_refused(refusal<3>(encode_packing<3>(packing, spec)),
-                 "contact law number 2 is not one this granrheo knows");
+                 "contact law number " + std::to_string(std::size(contact::kContactLawNames)) +
+                     " is not one this granrheo knows");
 }
 
 TEST(PackingFile, WritesAtomicallyAndReadsBack) {
