@@ -120,6 +120,11 @@ struct FrictionPass {
   std::array<const double*, S> spin{};
   std::array<const double*, S> half_step_spin{};
   std::array<double*, S> torque{};
+  // Per grain, filled by the first evaluation of a step: sum over its contacts of w max(eta,
+  // eta_t) and of w eta_t a^2, the damping that bounds its diagonal (the integrator's relaxed
+  // corrections, sllod_leapfrog.hpp).
+  double* translational_damping = nullptr;
+  double* rotational_damping = nullptr;
   PairHistory<D, 2 * D>* history = nullptr;
   double dt = 0.0;
   // The step's last evaluation: its force is the step's, and the stretch a slide leaves is kept.
@@ -421,6 +426,7 @@ class ContactSet {
       if constexpr (FromDistance) own_half_spin[a] = friction.half_step_spin[a][i];
     }
     const double own_radius = radius[i];
+    double own_translational_damping = 0.0, own_rotational_damping = 0.0;
     ContactSums row_sums;
     for (std::uint32_t c = row_begin_[i]; c < row_end_[i]; ++c) {
       const std::uint32_t j = partner[c];
@@ -469,6 +475,15 @@ class ContactSet {
           history.values(D + d)[entry] = separation[d];
         }
         history.touch(entry);
+        const contact::ContactRecord geometry{pair_overlap, distance, own_radius, radius[j], 0.0};
+        const double weight = Law::mode_weight(geometry);
+        const double normal_damping = weight * law.mode_scale().damping;
+        const double tangential_damping = weight * law.tangential_mode_scale().damping;
+        const double largest = std::max(normal_damping, tangential_damping);
+        own_translational_damping += largest;
+        friction.translational_damping[j] += largest;
+        own_rotational_damping += tangential_damping * arms.own * arms.own;
+        friction.rotational_damping[j] += tangential_damping * arms.other * arms.other;
       }
       contact::TangentialRecord<D> tangential;
       tangential.velocity = tangential_velocity;
@@ -518,6 +533,10 @@ class ContactSet {
     }
     for (int d = 0; d < D; ++d) acceleration[d][i] += force[d];
     for (int a = 0; a < S; ++a) friction.torque[a][i] += torque[a];
+    if constexpr (FromDistance) {
+      friction.translational_damping[i] += own_translational_damping;
+      friction.rotational_damping[i] += own_rotational_damping;
+    }
     if constexpr (Observe) {
       row_sums.contacts = row_end_[i] - row_begin_[i];
       sums.add(row_sums);

@@ -114,6 +114,8 @@ class SllodLeapfrog {
       }
       history_.begin_evaluation();
       for (int a = 0; a < S; ++a) predicted_spin_[a].resize(count);
+      translational_damping_.resize(count);
+      rotational_damping_.resize(count);
       for (int commit = 0; commit < 2; ++commit) {
         FrictionPass<D>& pass = friction_passes_[commit];
         for (int a = 0; a < S; ++a) {
@@ -122,6 +124,8 @@ class SllodLeapfrog {
           pass.torque[a] = particles.spin_acceleration[a].data();
         }
         pass.history = &history_;
+        pass.translational_damping = translational_damping_.data();
+        pass.rotational_damping = rotational_damping_.data();
         pass.dt = dt_;
         pass.commit = commit == 1;
       }
@@ -175,10 +179,35 @@ class SllodLeapfrog {
     const double inverse_squared = 1.0 / (radius * radius);
     for (int a = 0; a < S; ++a) particles.spin_acceleration[a][i] *= inverse_squared;
   }
-  void predict_spin(Particles<D>& particles, std::size_t i) {
+  // A frictional law's correction, relaxed grain by grain: the plain fixed point v + (dt/2) a
+  // weighted by theta = m / (m + dt d) against the last prediction (spins: I / (I + dt e)), with
+  // d and e the grain's damping sums of the first evaluation (FrictionPass). The iteration
+  // solves (M + (dt/2) C) v = M v_{n-1/2} + (dt/2) F_el for the dashpots' matrix C; the plain
+  // fixed point converges only while (dt/2) M^-1 C has its eigenvalues below 1, which the
+  // tangential dashpots of a frictional packing exceed at the paper's dt. Weighted, it is the
+  // splitting (M + dt D) v' = M v_{n-1/2} + (dt/2) F(v) + dt D v with D = diag(d, e), which
+  // converges whenever C <= 4 D (a splitting S - N converges when S + N is positive definite,
+  // here M + (dt/2)(4 D - C)): C is at most twice its block diagonal (as any sum of B^T W B
+  // terms over pairs is; the same with j's sign flipped is positive semi-definite), and each
+  // grain's block at most twice its translational and rotational parts, bounded by d and e.
+  // Every estimate is v_n + O(dt^2), so the step stays second order.
+  void relax_prediction(Particles<D>& particles, std::size_t i) {
+    const double half_dt = 0.5 * dt_;
+    const double mass = particles.mass;
+    const double theta = mass / (mass + dt_ * translational_damping_[i]);
+    for (int d = 0; d < D; ++d) {
+      const double fixed_point =
+          particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
+      predicted_[d][i] = theta * fixed_point + (1.0 - theta) * predicted_[d][i];
+      particles.acceleration[d][i] = 0.0;
+    }
     torque_to_spin_acceleration(particles, i);
+    const double radius = particles.radius[i];
+    const double inertia = Particles<D>::kInertiaFactor * mass * radius * radius;
+    const double theta_spin = inertia / (inertia + dt_ * rotational_damping_[i]);
     for (int a = 0; a < S; ++a) {
-      predicted_spin_[a][i] = particles.spin[a][i] + 0.5 * dt_ * particles.spin_acceleration[a][i];
+      const double fixed_point = particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
+      predicted_spin_[a][i] = theta_spin * fixed_point + (1.0 - theta_spin) * predicted_spin_[a][i];
       particles.spin_acceleration[a][i] = 0.0;
     }
   }
@@ -217,6 +246,8 @@ class SllodLeapfrog {
           predicted_spin_[a][i] = particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
           particles.spin_acceleration[a][i] = 0.0;
         }
+        translational_damping_[i] = 0.0;
+        rotational_damping_[i] = 0.0;
       }
     }
     // 2. the evaluations: the first finds the contacts at r_n; `corrections_` fixed-point
@@ -232,11 +263,14 @@ class SllodLeapfrog {
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < count; ++i) {
         ax[i] -= strain_rate * predicted_vy[i];  // paper eq. (4): the SLLOD term -gamma_dot p_y
-        for (int d = 0; d < D; ++d) {
-          predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
-          particles.acceleration[d][i] = 0.0;
+        if constexpr (kFrictional) {
+          relax_prediction(particles, i);
+        } else {
+          for (int d = 0; d < D; ++d) {
+            predicted_[d][i] = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
+            particles.acceleration[d][i] = 0.0;
+          }
         }
-        if constexpr (kFrictional) predict_spin(particles, i);
       }
     }
 
@@ -335,6 +369,8 @@ class SllodLeapfrog {
   int corrections_;
   std::array<std::vector<double>, D> predicted_;
   std::array<std::vector<double>, S> predicted_spin_;  // frictional laws: w*_n
+  // Frictional laws, per grain: the damping sums of the relaxed corrections (relax_prediction).
+  std::vector<double> translational_damping_, rotational_damping_;
   PairHistory<D, 2 * D> history_;                     // frictional laws
   std::int64_t history_builds_ = -1;  // the list build the history belongs to
   std::array<FrictionPass<D>, 2> friction_passes_;  // a step's evaluations: other, last
