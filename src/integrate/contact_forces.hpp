@@ -355,8 +355,8 @@ class ContactSet {
     if constexpr (contact::is_frictional_v<Law>) {
       static_assert(!AtRest, "a frictional law is minimised by its normal part (FIRE)");
       add_row_frictional_forces<Observe, FromDistance>(i, partner, normal, overlap, radius,
-                                                      velocity, strain_rate, law, inverse_mass,
-                                                      acceleration, sums, *friction);
+                                                       velocity, strain_rate, law, inverse_mass,
+                                                       acceleration, sums, *friction);
       return;
     }
     std::array<double, D> own_velocity{}, force{};

@@ -36,7 +36,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <stdexcept>
+#include <utility>
 
 #include "contact/normal_contact.hpp"
 #include "core/particles.hpp"
@@ -100,6 +103,139 @@ void reference_contact_forces(const Particles<D>& particles, ConstArrays<D> velo
     for (int d = 0; d < D; ++d) acceleration[d][i] = force[d] / particles.mass;
   }
   if (observables != nullptr) observables->contact_parts.assign(1, sums);
+}
+
+// The frictional laws' reference (contact/frictional_contact.hpp), with the kinematics of
+// integrate/friction.hpp written out here again by hand. The history is a map from a pair's
+// creation ids (lower, upper) to its stretch xi and last separation r, both as vectors from the
+// upper id's grain to the lower's. For each pair i < j in contact, with s = +1 when id_i < id_j
+// (else -1), a_i = R_i - delta/2, a_j = R_j - delta/2 and n = r_ij / |r_ij|:
+//   kept pair:  m = (r_ij + s r) / |.|,  dr = r_ij - s r - dt (a_i w'_i + a_j w'_j) x m
+//               xi = s xi_kept + dr - (dr . m) m, turned into the plane normal to n with its
+//               length kept                           (w' the half-step spins)
+//   new pair:   xi = 0
+//   v_c = (v_i - v_j) + gamma_dot r_ij,y e_x - (a_i w_i + a_j w_j) x n,  v_n = v_c . n,
+//   v_t = v_c - v_n n, and the law's normal force and tangential force (its slider) from them;
+//   force on i += F_n n + F_t, on j -= the same; torque / (c m): i and j -= a n x F_t / (c m)
+// and the stretch the law leaves goes into `kept` (as s xi', by ids). 2D spins are z components.
+template <int D>
+struct ReferenceHistory {
+  struct Pair {
+    Vec<D> stretch{};
+    Vec<D> separation{};
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Pair> pairs;
+};
+
+template <int D, class Law>
+void reference_frictional_forces(const Particles<D>& particles, ConstArrays<D> velocity,
+                                 const std::vector<std::array<double, 3>>& spin,
+                                 const std::vector<std::array<double, 3>>& half_step_spin,
+                                 const LeesEdwards<D>& boundary, double strain_rate, double dt,
+                                 const Law& law, const ReferenceHistory<D>& history,
+                                 MutableArrays<D> acceleration,
+                                 std::vector<std::array<double, 3>>& torque,
+                                 ReferenceHistory<D>& kept) {
+  const auto cross = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                 a[0] * b[1] - a[1] * b[0]};
+  };
+  const auto lift = [](const Vec<D>& v) {
+    std::array<double, 3> out{};
+    for (int d = 0; d < D; ++d) out[d] = v[d];
+    return out;
+  };
+  const std::size_t n = particles.size();
+  torque.assign(n, {0.0, 0.0, 0.0});
+  kept.pairs.clear();
+  std::vector<Vec<D>> force(n, Vec<D>{});
+  const double inverse_inertia_mass = 1.0 / (Particles<D>::kInertiaFactor * particles.mass);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      Vec<D> raw;
+      for (int d = 0; d < D; ++d) raw[d] = particles.position[d][i] - particles.position[d][j];
+      const Vec<D> r = boundary.minimum_image(raw);
+      const double distance = norm<D>(r);
+      const double overlap = particles.radius[i] + particles.radius[j] - distance;
+      if (!(overlap > 0.0)) continue;
+      Vec<D> unit;
+      for (int d = 0; d < D; ++d) unit[d] = r[d] / distance;
+      const double arm_i = particles.radius[i] - 0.5 * overlap;
+      const double arm_j = particles.radius[j] - 0.5 * overlap;
+      const bool ordered = particles.id[i] < particles.id[j];
+      const double sign = ordered ? 1.0 : -1.0;
+      const auto key = ordered ? std::pair{particles.id[i], particles.id[j]}
+                               : std::pair{particles.id[j], particles.id[i]};
+      Vec<D> stretch{};
+      if (const auto found = history.pairs.find(key); found != history.pairs.end()) {
+        std::array<double, 3> w{}, mid{};
+        double mid_size = 0.0;
+        for (int d = 0; d < D; ++d) {
+          mid[d] = r[d] + sign * found->second.separation[d];
+          mid_size += mid[d] * mid[d];
+        }
+        for (double& m : mid) m /= std::sqrt(mid_size);
+        for (int a = 0; a < 3; ++a)
+          w[a] = arm_i * half_step_spin[i][a] + arm_j * half_step_spin[j][a];
+        const std::array<double, 3> rolling = cross(w, mid);
+        Vec<D> step;
+        double along = 0.0;
+        for (int d = 0; d < D; ++d) {
+          step[d] = r[d] - sign * found->second.separation[d] - dt * rolling[d];
+          along += step[d] * mid[d];
+        }
+        for (int d = 0; d < D; ++d) {
+          stretch[d] = sign * found->second.stretch[d] + step[d] - along * mid[d];
+        }
+        const double length = norm<D>(stretch);
+        const double normal_part = dot<D>(stretch, unit);
+        for (int d = 0; d < D; ++d) stretch[d] -= normal_part * unit[d];
+        const double projected = norm<D>(stretch);
+        if (projected > 0.0) {
+          for (int d = 0; d < D; ++d) stretch[d] *= length / projected;
+        }
+      }
+      std::array<double, 3> w{};
+      for (int a = 0; a < 3; ++a) w[a] = arm_i * spin[i][a] + arm_j * spin[j][a];
+      const std::array<double, 3> rolling = cross(w, lift(unit));
+      Vec<D> contact_velocity;
+      for (int d = 0; d < D; ++d) {
+        contact_velocity[d] = velocity[d][i] - velocity[d][j] - rolling[d];
+      }
+      contact_velocity[0] += strain_rate * r[1];
+      const double normal_velocity = dot<D>(contact_velocity, unit);
+      contact::TangentialRecord<D> tangential;
+      for (int d = 0; d < D; ++d) {
+        tangential.velocity[d] = contact_velocity[d] - normal_velocity * unit[d];
+      }
+      tangential.stretch = stretch;
+      const contact::ContactRecord record{overlap, distance, particles.radius[i],
+                                          particles.radius[j], normal_velocity};
+      const contact::NormalForce f = law.evaluate(record);
+      tangential.normal_force = f.elastic + f.dissipative;
+      const contact::TangentialForce<D> ft = law.evaluate_tangential(record, tangential);
+      Vec<D> tangential_force;
+      for (int d = 0; d < D; ++d) {
+        tangential_force[d] = ft.elastic[d] + ft.dissipative[d];
+        const double pair = (f.elastic + f.dissipative) * unit[d] + tangential_force[d];
+        force[i][d] += pair;
+        force[j][d] -= pair;
+      }
+      const std::array<double, 3> moment = cross(lift(unit), lift(tangential_force));
+      for (int a = 0; a < 3; ++a) {
+        torque[i][a] -= arm_i * moment[a] * inverse_inertia_mass;
+        torque[j][a] -= arm_j * moment[a] * inverse_inertia_mass;
+      }
+      typename ReferenceHistory<D>::Pair& pair = kept.pairs[key];
+      for (int d = 0; d < D; ++d) {
+        pair.stretch[d] = sign * ft.stretch[d];
+        pair.separation[d] = sign * r[d];
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < D; ++d) acceleration[d][i] = force[i][d] / particles.mass;
+  }
 }
 
 }  // namespace granrheo

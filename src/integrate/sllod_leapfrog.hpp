@@ -196,8 +196,7 @@ class SllodLeapfrog {
     const double mass = particles.mass;
     const double theta = mass / (mass + dt_ * translational_damping_[i]);
     for (int d = 0; d < D; ++d) {
-      const double fixed_point =
-          particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
+      const double fixed_point = particles.velocity[d][i] + half_dt * particles.acceleration[d][i];
       predicted_[d][i] = theta * fixed_point + (1.0 - theta) * predicted_[d][i];
       particles.acceleration[d][i] = 0.0;
     }
@@ -243,7 +242,8 @@ class SllodLeapfrog {
       }
       if constexpr (kFrictional) {
         for (int a = 0; a < S; ++a) {
-          predicted_spin_[a][i] = particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
+          predicted_spin_[a][i] =
+              particles.spin[a][i] + half_dt * particles.spin_acceleration[a][i];
           particles.spin_acceleration[a][i] = 0.0;
         }
         translational_damping_[i] = 0.0;
@@ -371,8 +371,8 @@ class SllodLeapfrog {
   std::array<std::vector<double>, S> predicted_spin_;  // frictional laws: w*_n
   // Frictional laws, per grain: the damping sums of the relaxed corrections (relax_prediction).
   std::vector<double> translational_damping_, rotational_damping_;
-  PairHistory<D, 2 * D> history_;                     // frictional laws
-  std::int64_t history_builds_ = -1;  // the list build the history belongs to
+  PairHistory<D, 2 * D> history_;                   // frictional laws
+  std::int64_t history_builds_ = -1;                // the list build the history belongs to
   std::array<FrictionPass<D>, 2> friction_passes_;  // a step's evaluations: other, last
   ContactSet<D> contacts_;
   std::vector<double> thread_max_displacement_squared_;  // per thread, combined after a step

@@ -21,8 +21,8 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
-#include <tuple>
 #include <system_error>
+#include <tuple>
 #include <utility>
 
 #include "contact/laws.hpp"
@@ -908,9 +908,10 @@ void validate(const Config& config) {
           std::tuple{"contact.eta_t", config.contact.eta_t, defaults.eta_t},
           std::tuple{"contact.mu", config.contact.mu, defaults.mu}}) {
       if (!(value == preset)) {
-        fail(fmt::format("{}: read by the frictional laws only (\"linear-friction\", "
-                         "\"hertz-mindlin\"); contact.law is {}",
-                         key, quote(config.contact.law)));
+        fail(
+            fmt::format("{}: read by the frictional laws only (\"linear-friction\", "
+                        "\"hertz-mindlin\"); contact.law is {}",
+                        key, quote(config.contact.law)));
       }
     }
   }

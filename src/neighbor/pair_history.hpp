@@ -43,6 +43,9 @@ class PairHistory {
   // could wrap around to an old entry's.
   void begin_evaluation() { ++current_; }
   bool live(std::size_t entry) const { return stamp_[entry] + 1u == stamp(); }
+  // Whether an entry was in contact at the last evaluation (between steps: what the next one
+  // will find live).
+  bool kept(std::size_t entry) const { return stamp_[entry] == stamp(); }
   // Marks an entry in contact at this evaluation.
   void touch(std::size_t entry) { stamp_[entry] = stamp(); }
 

@@ -58,12 +58,10 @@ protocol::Simulation<D> spinning_pair(double approach, double spin, const Fricti
   auto particles = testing::grains_at<D>({a, b}, {kRadius, kRadius});
   particles.velocity[0][0] = 0.5 * approach;
   particles.velocity[0][1] = -0.5 * approach;
-  const contact::AnyLaw law = contact::LinearFriction{contact::spring_dashpot(1.0, f.eta),
-                                                      contact::CoulombSpringDashpot{f.kt, f.eta_t,
-                                                                                    f.mu}};
+  const contact::AnyLaw law = contact::LinearFriction{
+      contact::spring_dashpot(1.0, f.eta), contact::CoulombSpringDashpot{f.kt, f.eta_t, f.mu}};
   protocol::Simulation<D> simulation(std::move(particles),
-                                     LeesEdwards<D>::periodic(Box<D>::cube(10.0)), law, dt, 0.3,
-                                     1);
+                                     LeesEdwards<D>::periodic(Box<D>::cube(10.0)), law, dt, 0.3, 1);
   // Spin about z: the last component in 3D, the only one in 2D.
   constexpr int z = Particles<D>::kSpinComponents - 1;
   for (std::size_t i = 0; i < 2; ++i) simulation.particles.spin[z][i] = spin;
@@ -136,8 +134,8 @@ void expect_sliding_impulse() {
   const Outcome o = collide<D>(simulation);
   const double inverse_mass_t = 2.0 + 2.0 * kRadius * kRadius / inertia<D>();
   std::cout << "[sliding] D=" << D << " J_n=" << o.normal_impulse
-            << " J_t/(mu J_n)=" << o.tangential_impulse / (mu * o.normal_impulse)
-            << " slip " << o.slip_before << " -> " << o.slip_after << "\n";
+            << " J_t/(mu J_n)=" << o.tangential_impulse / (mu * o.normal_impulse) << " slip "
+            << o.slip_before << " -> " << o.slip_after << "\n";
   EXPECT_NEAR(o.normal_impulse, v_n, 1e-3 * v_n);  // elastic normal law: 2 m* v_n
   EXPECT_NEAR(o.tangential_impulse, mu * o.normal_impulse, 1.5e-3 * mu * o.normal_impulse);
   EXPECT_GT(o.slip_after, 0.0);  // it slid throughout
@@ -148,9 +146,7 @@ void expect_sliding_impulse() {
 TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseSpheres) {
   expect_sliding_impulse<3>();
 }
-TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseDisks) {
-  expect_sliding_impulse<2>();
-}
+TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseDisks) { expect_sliding_impulse<2>(); }
 
 template <int D>
 void expect_sticking_restitution(double eta_t) {
@@ -304,8 +300,9 @@ void expect_momenta_conserved_through_image() {
       EXPECT_EQ(p.velocity[d][0] + p.velocity[d][1], 0.0) << "step " << n;
     }
   }
-  std::cout << "[momenta] D=" << D << " contact " << contact_steps << " steps, |dL| <= "
-            << largest_change << ", |dw_0| up to " << largest_spin_change << "\n";
+  std::cout << "[momenta] D=" << D << " contact " << contact_steps
+            << " steps, |dL| <= " << largest_change << ", |dw_0| up to " << largest_spin_change
+            << "\n";
   EXPECT_GT(contact_steps, 20);
   EXPECT_GT(largest_spin_change, 1e-2);
   // Round-off: the separation is a difference of positions of size L = 6 (~1e-15 each), and

@@ -251,9 +251,8 @@ void expect_same_frictional_collision(double gamma0) {
       w[axis] = arm_a * (0.2 - 0.1 * a) + arm_b * (-0.1 + 0.15 * a);
     }
     for (int d = 0; d < D; ++d) n3[d] = n[d];
-    const std::array<double, 3> w_cross_n = {w[1] * n3[2] - w[2] * n3[1],
-                                             w[2] * n3[0] - w[0] * n3[2],
-                                             w[0] * n3[1] - w[1] * n3[0]};
+    const std::array<double, 3> w_cross_n = {
+        w[1] * n3[2] - w[2] * n3[1], w[2] * n3[0] - w[0] * n3[2], w[0] * n3[1] - w[1] * n3[0]};
     for (int d = 0; d < D; ++d) vc[d] = s.a_velocity[d] - s.b_velocity[d] - w_cross_n[d];
     vc[0] += kRate * s.separation[1];
     const double v_n = dot<D>(vc, n);

@@ -129,8 +129,7 @@ class RestartTest {
         sample.run = state;
         sample.box_length.assign(simulation.boundary.box().length.begin(),
                                  simulation.boundary.box().length.end());
-        checkpoint =
-            io::encode_checkpoint<D>(kConfigHash, sample, simulation);
+        checkpoint = io::encode_checkpoint<D>(kConfigHash, sample, simulation);
         if (state.step == steps()) outcome.final_state = digest(simulation);
       };
       protocol::Packing<D> packing = packing_;
@@ -193,8 +192,8 @@ void expect_same(const Outcome<D>& reference, const Outcome<D>& resumed, const s
 }
 
 template <int D>
-void check_every_kind_of_interruption(
-    const contact::AnyLaw& law = contact::spring_dashpot(1.0, 1.0)) {
+void check_every_kind_of_interruption(const contact::AnyLaw& law = contact::spring_dashpot(1.0,
+                                                                                           1.0)) {
   RestartTest<D> test(StrainProtocol::oscillatory(0.5, 0.2, 2.0, 0.5), law);
   const Step steps = test.steps();
   const Outcome<D> reference = test.run_with_stops({}, false, true);

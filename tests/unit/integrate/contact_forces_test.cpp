@@ -573,5 +573,137 @@ void expect_at_rest_same_bits(std::int64_t grains) {
 TEST(OptimisedKernel, AtRestPathHasTheSameBits2D) { expect_at_rest_same_bits<2>(800); }
 TEST(OptimisedKernel, AtRestPathHasTheSameBits3D) { expect_at_rest_same_bits<3>(1200); }
 
+// A frictional law's step against the reference (reference_frictional_forces): a packing
+// sheared for 40 steps at rate 0.05 (stretches kept over contact lives and list rebuilds), then
+// one more step without velocity corrections, so that its one evaluation sees the predicted
+// velocities and spins v + (dt/2) a, w + (dt/2) alpha. The engine's forces (less the SLLOD term
+// -gamma_dot v*_y e_x), angular accelerations (torque / (c m R^2)) and kept stretches against
+// the reference's, from the engine's history before the step keyed by ids. Tolerances as above:
+// 1e-12 of the largest pair force for forces and torques, and of the largest stretch.
+template <int D>
+void expect_frictional_step_matches_reference() {
+  protocol::PackingSpec spec = testing::paper_mix(400, D == 3 ? 0.67 : 0.87, 11);
+  spec.fire.force_tolerance = 1e-6;
+  spec.fire.max_iterations = 20000;
+  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  testing::randomize_velocities(packing.particles, 0.02, 5);
+  const double rate = 0.05, dt = 0.1;
+  const contact::LinearFriction law{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+  const auto make_boundary = [&] {
+    return LeesEdwards<D>(
+        packing.box, [rate](double t) { return 0.3 + rate * t; }, [rate](double) { return rate; });
+  };
+  protocol::Simulation<D> simulation(packing.particles, make_boundary(), law, dt, 0.3, 0);
+  auto& p = simulation.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      p.spin[a][i] = 0.05 * std::sin(1.7 * static_cast<double>(i) + a);
+    }
+  }
+  constexpr Step kWarmup = 40;
+  for (Step n = 0; n < kWarmup; ++n) simulation.step(n);
+  ASSERT_GT(simulation.list.builds(), 1);
+  using Integrator = SllodLeapfrog<D, contact::LinearFriction>;
+  const auto& history = std::get<Integrator>(simulation.integrator).history();
+
+  // The state before step kWarmup, and the history by ids.
+  const Particles<D> before = p;
+  std::array<std::vector<double>, D> predicted;
+  for (int d = 0; d < D; ++d) {
+    predicted[d].resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      predicted[d][i] = p.velocity[d][i] + 0.5 * dt * p.acceleration[d][i];
+    }
+  }
+  std::vector<std::array<double, 3>> spin(p.size()), half_spin(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      const int axis = D == 2 ? 2 : a;
+      half_spin[i][axis] = p.spin[a][i];
+      spin[i][axis] = p.spin[a][i] + 0.5 * dt * p.spin_acceleration[a][i];
+    }
+  }
+  const auto history_by_ids = [&](const Particles<D>& grains, const auto& h) {
+    ReferenceHistory<D> by_ids;
+    const auto& list = simulation.list;
+    for (std::size_t i = 0; i < grains.size(); ++i) {
+      for (std::uint32_t e = list.offsets()[i]; e < list.offsets()[i + 1]; ++e) {
+        if (!h.kept(e)) continue;
+        const std::uint32_t j = list.neighbors()[e];
+        const bool ordered = grains.id[i] < grains.id[j];
+        const double sign = ordered ? 1.0 : -1.0;
+        auto& pair = by_ids.pairs[ordered ? std::pair{grains.id[i], grains.id[j]}
+                                          : std::pair{grains.id[j], grains.id[i]}];
+        for (int d = 0; d < D; ++d) {
+          pair.stretch[d] = sign * h.values(d)[e];
+          pair.separation[d] = sign * h.values(D + d)[e];
+        }
+      }
+    }
+    return by_ids;
+  };
+  const ReferenceHistory<D> kept_before = history_by_ids(before, history);
+  ASSERT_GT(kept_before.pairs.size(), before.size());
+
+  LeesEdwards<D> boundary = make_boundary();
+  boundary.set_time(time_at(kWarmup, dt));
+  std::array<std::vector<double>, D> reference_acceleration;
+  MutableArrays<D> views;
+  for (int d = 0; d < D; ++d) {
+    reference_acceleration[d].assign(p.size(), 0.0);
+    views[d] = reference_acceleration[d].data();
+  }
+  std::vector<std::array<double, 3>> reference_torque;
+  ReferenceHistory<D> reference_kept;
+  reference_frictional_forces<D>(before, const_views<D>(predicted), spin, half_spin, boundary, rate,
+                                 dt, law, kept_before, views, reference_torque, reference_kept);
+
+  simulation.step(kWarmup);
+  double largest = 0.0, largest_stretch = 0.0;
+  for (const auto& [key, pair] : reference_kept.pairs) {
+    largest_stretch = std::max(largest_stretch, norm<D>(pair.stretch));
+  }
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    for (int d = 0; d < D; ++d) largest = std::max(largest, std::abs(reference_acceleration[d][i]));
+  }
+  ASSERT_GT(largest_stretch, 1e-4);
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    const std::uint32_t id = before.id[k];
+    const std::size_t i = testing::index_of(p, id);
+    for (int d = 0; d < D; ++d) {
+      double expected = reference_acceleration[d][k];
+      if (d == 0) expected -= rate * predicted[1][k];  // the SLLOD term
+      EXPECT_NEAR(p.acceleration[d][i], expected, kRelative * largest) << "grain " << id;
+    }
+    const double radius = before.radius[k];
+    for (int a = 0; a < Particles<D>::kSpinComponents; ++a) {
+      const int axis = D == 2 ? 2 : a;
+      EXPECT_NEAR(p.spin_acceleration[a][i], reference_torque[k][axis] / (radius * radius),
+                  kRelative * largest / (radius * radius))
+          << "grain " << id;
+    }
+  }
+  const ReferenceHistory<D> kept_after = history_by_ids(p, history);
+  EXPECT_EQ(kept_after.pairs.size(), reference_kept.pairs.size());
+  for (const auto& [key, pair] : reference_kept.pairs) {
+    const auto found = kept_after.pairs.find(key);
+    ASSERT_NE(found, kept_after.pairs.end());
+    for (int d = 0; d < D; ++d) {
+      EXPECT_NEAR(found->second.stretch[d], pair.stretch[d], kRelative * largest_stretch);
+      EXPECT_NEAR(found->second.separation[d], pair.separation[d], 1e-12);
+    }
+  }
+  std::cout << "[friction reference] D=" << D << " contacts " << reference_kept.pairs.size() << " ("
+            << kept_before.pairs.size() << " kept from before), largest stretch " << largest_stretch
+            << "\n";
+}
+
+TEST(OptimisedKernel, FrictionalStepMatchesReference2D) {
+  expect_frictional_step_matches_reference<2>();
+}
+TEST(OptimisedKernel, FrictionalStepMatchesReference3D) {
+  expect_frictional_step_matches_reference<3>();
+}
+
 }  // namespace
 }  // namespace granrheo
