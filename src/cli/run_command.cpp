@@ -156,6 +156,20 @@ std::string rounded_up(double value) {
 
 std::string stability_message(const StabilityCheck& check, int velocity_corrections) {
   const std::string verdict = check.verdict();
+  if (check.frictional_amplified()) {
+    const std::string remedy =
+        check.frictional_stable_corrections > 0
+            ? fmt::format("integrator.velocity_corrections = {} (the fewest that are stable here)",
+                          check.frictional_stable_corrections)
+            : std::string("a smaller integrator.dt (no number of corrections up to 8 is stable)");
+    return fmt::format(
+        "the integrator is unstable on this packing's frictional modes: with "
+        "velocity_corrections = {} the linearised step, every contact sticking, grows by {:.4f} "
+        "per step. Coulomb sliding caps the growth, so the run need not blow up, but its "
+        "contacts slide where they should stick and its stress is wrong (docs/friction.md). "
+        "Use {}",
+        velocity_corrections, check.frictional_growth, remedy);
+  }
   if (verdict == "unstable") {
     // The default, one correction, is suggested; its limit at this dt is in the check.
     const std::string other_scheme =
@@ -172,6 +186,13 @@ std::string stability_message(const StabilityCheck& check, int velocity_correcti
         rounded_down(check.damping_dt_lower), rounded_down(check.spectrum.lower),
         check.spectrum.contacts, velocity_corrections, rounded_down(check.damping_dt_limit),
         other_scheme, rounded_down(check.largest_stable_dt));
+  }
+  if (check.frictional) {
+    return fmt::format(
+        "stability {}: with velocity_corrections = {} the linearised frictional step (every "
+        "contact sticking, {} contacts) grows by {:.4f} per step, below the threshold {}",
+        verdict, velocity_corrections, check.spectrum.contacts, check.frictional_growth,
+        kFrictionalAmplified);
   }
   return fmt::format(
       "stability {}: stiffest contact mode c dt = {} to {}, the scheme's limit with "

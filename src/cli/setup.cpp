@@ -19,7 +19,7 @@ protocol::ShearRun shear_run(const io::Config& config) {
   run.dt = config.integrator.dt;
   run.law = contact::make_law(config.contact.law, contact_law_parameters(config.contact));
   run.skin = config.neighbor.skin;
-  run.velocity_corrections = static_cast<int>(config.integrator.velocity_corrections);
+  run.velocity_corrections = static_cast<int>(io::velocity_corrections(config));
   run.output_every = config.output.every;
   run.trajectory_every = config.output.trajectory_every;
   run.checkpoint_every = config.output.checkpoint_every;

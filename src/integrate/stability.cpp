@@ -6,11 +6,13 @@
 
 namespace granrheo {
 
-std::array<double, 9> step_map(double spring, double damping, int corrections) {
+std::array<double, 9> step_map(double spring, double damping, int corrections, double relaxation) {
   // The steps of SllodLeapfrog::step for a = -omega^2 x - c v, on X = x, U = dt v_{n-1/2},
   // B = dt^2 a_{n-1}; A = dt^2 a_n:
   //   1. predictor    dt v*_n = U + B / 2,            A = -spring X - damping (U + B / 2)
-  //   2. corrections  dt v*_n = U + A / 2,            A = -spring X - damping (U + A / 2)
+  //   2. corrections  dt v*_n = theta (U + A / 2) + (1 - theta) dt v*_n,
+  //                   A = -spring X - damping dt v*_n   (theta = relaxation, 1 for the plain
+  //                   fixed point)
   //   3. kick         U' = U + A
   //   4. drift        X' = X + U',  B' = A
   std::array<double, 9> map{};
@@ -18,8 +20,12 @@ std::array<double, 9> step_map(double spring, double damping, int corrections) {
     const double x = column == 0 ? 1.0 : 0.0;
     const double u = column == 1 ? 1.0 : 0.0;
     const double b = column == 2 ? 1.0 : 0.0;
-    double a = -spring * x - damping * (u + 0.5 * b);
-    for (int pass = 0; pass < corrections; ++pass) a = -spring * x - damping * (u + 0.5 * a);
+    double predicted = u + 0.5 * b;
+    double a = -spring * x - damping * predicted;
+    for (int pass = 0; pass < corrections; ++pass) {
+      predicted = relaxation * (u + 0.5 * a) + (1.0 - relaxation) * predicted;
+      a = -spring * x - damping * predicted;
+    }
     const double u_next = u + a;
     map[0 * 3 + column] = x + u_next;
     map[1 * 3 + column] = u_next;
@@ -28,8 +34,8 @@ std::array<double, 9> step_map(double spring, double damping, int corrections) {
   return map;
 }
 
-double step_map_spectral_radius(double spring, double damping, int corrections) {
-  const std::array<double, 9> map = step_map(spring, damping, corrections);
+double step_map_spectral_radius(double spring, double damping, int corrections, double relaxation) {
+  const std::array<double, 9> map = step_map(spring, damping, corrections, relaxation);
   Eigen::Matrix3d matrix;
   for (int row = 0; row < 3; ++row) {
     for (int column = 0; column < 3; ++column) matrix(row, column) = map[row * 3 + column];

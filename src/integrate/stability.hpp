@@ -43,13 +43,21 @@
 
 namespace granrheo {
 
+// The frictional check's threshold: a mode counts as amplified when the linearised step's norm
+// grows faster than this per step (integrate/frictional_stability.hpp says why).
+inline constexpr double kFrictionalAmplified = 1.0 + 1e-3;
+
 // One step of the scheme with `corrections` velocity corrections for the mode
 // x'' = -omega^2 x - c x', in units of the step: spring = (omega dt)^2, damping = c dt. Acts on
-// (x_n, dt v_{n-1/2}, dt^2 a_{n-1}); row-major 3x3.
-std::array<double, 9> step_map(double spring, double damping, int corrections);
+// (x_n, dt v_{n-1/2}, dt^2 a_{n-1}); row-major 3x3. `relaxation`: the weight theta of a
+// frictional law's relaxed corrections (SllodLeapfrog::relax_prediction); 1 is the plain fixed
+// point of the frictionless laws.
+std::array<double, 9> step_map(double spring, double damping, int corrections,
+                               double relaxation = 1.0);
 
 // Largest modulus of step_map's eigenvalues: the factor by which the mode grows per step.
-double step_map_spectral_radius(double spring, double damping, int corrections);
+double step_map_spectral_radius(double spring, double damping, int corrections,
+                                double relaxation = 1.0);
 
 // The smallest eigenvalue lambda of L (above) whose mode the scheme amplifies, for time step
 // dt, spring constant k, dashpot eta and grain mass m: modes with a smaller eigenvalue stay
@@ -164,10 +172,22 @@ struct StabilityCheck {
   bool upper_bound_valid = true;  // false: the list was due for a rebuild, contacts may be
                                   // missing (the lower bound still holds)
   bool checked = false;           // false: no check was made (a run with no step left)
+  // Frictional laws (integrate/frictional_stability.hpp): the linearised step's growth per step
+  // with the run's corrections (0 for a frictionless law), and the fewest corrections up to 8
+  // whose step amplifies no mode (-1: none, or not searched because the run's is stable).
+  bool frictional = false;
+  double frictional_growth = 0.0;
+  int frictional_stable_corrections = -1;
+  bool frictional_amplified() const {
+    return frictional && frictional_growth > kFrictionalAmplified;
+  }
   // "stable": even the upper bound is below the limit; "unstable": the lower bound is at or
   // above it (the run amplifies a mode and heats its packing); "estimated stable": between.
   const char* verdict() const {
     if (!checked) return "not checked";
+    // A frictional law's relaxed corrections are judged by its linearised step alone, an
+    // estimate from an iteration (the scalar modes above assume the plain fixed point).
+    if (frictional) return frictional_amplified() ? "unstable" : "estimated stable";
     if (spectrum.contacts > 0 && spectrum.lower >= eigenvalue_limit) return "unstable";
     if (upper_bound_valid && spectrum.upper < eigenvalue_limit) return "stable";
     return "estimated stable";

@@ -349,8 +349,14 @@ constexpr std::array kKeys{
     omitted_when_default<&Config::contact, &ContactConfig::eta_t>("contact.eta_t"),
     omitted_when_default<&Config::contact, &ContactConfig::mu>("contact.mu"),
     key<&Config::integrator, &IntegratorConfig::dt>("integrator.dt"),
-    key<&Config::integrator, &IntegratorConfig::velocity_corrections>(
-        "integrator.velocity_corrections"),
+    // Written resolved: a run's config.toml names the corrections it made.
+    KeySpec{"integrator.velocity_corrections",
+            [](const toml::node& node, Config& config, const Where& where) {
+              std::int64_t value = 0;
+              read_value(node, value, where);
+              config.integrator.velocity_corrections = value;
+            },
+            [](const Config& config) { return write_value(velocity_corrections(config)); }},
     key<&Config::neighbor, &NeighborConfig::skin>("neighbor.skin"),
     key<&Config::preparation, &PreparationConfig::force_tolerance>("preparation.force_tolerance"),
     key<&Config::preparation, &PreparationConfig::max_iterations>("preparation.max_iterations"),
@@ -765,6 +771,11 @@ StrainProtocol strain_protocol(const ShearConfig& shear) {
                                      shear.transient_cycles);
 }
 
+std::int64_t velocity_corrections(const Config& config) {
+  if (config.integrator.velocity_corrections) return *config.integrator.velocity_corrections;
+  return contact::law_has_friction(config.contact.law) ? 2 : 1;
+}
+
 Config parse_config(const std::string& toml_text, const std::string& source_name) {
   const toml::table document = parse_toml(toml_text, source_name);
   Config config;
@@ -941,9 +952,10 @@ void validate(const Config& config) {
                format_double(dt));
   }
 
-  if (config.integrator.velocity_corrections < 0 || config.integrator.velocity_corrections > 8) {
+  if (const std::int64_t corrections = velocity_corrections(config);
+      corrections < 0 || corrections > 8) {
     fail_range("integrator.velocity_corrections", "0 <= velocity_corrections <= 8",
-               std::to_string(config.integrator.velocity_corrections));
+               std::to_string(corrections));
   }
 
   check_positive("neighbor.skin", config.neighbor.skin);

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -68,7 +69,8 @@ struct IntegratorConfig {
   double dt = 0.2;  // paper: leapfrog with Delta t = 0.2
   // Fixed-point corrections of the full-step velocity fed to the dashpot (integrate/
   // sllod_leapfrog.hpp): 0 = predictor only, 1 = restitution within 6% of exp(-pi) at dt = 0.2.
-  std::int64_t velocity_corrections = 1;
+  // Unset: the law's default, velocity_corrections(config).
+  std::optional<std::int64_t> velocity_corrections;
 };
 
 struct NeighborConfig {
@@ -151,6 +153,12 @@ class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The corrections a run makes: integrator.velocity_corrections if set, else the law's default,
+// 1 for the frictionless laws and 2 for the frictional ones (with one, the tangential modes of a
+// frictional packing are amplified at the paper's dt and its contacts slide where they should
+// stick: docs/friction.md).
+std::int64_t velocity_corrections(const Config& config);
 
 // Parses TOML text over the defaults and validates the result. `source_name` names the file in
 // messages.

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <system_error>
 
+#include "contact/laws.hpp"
 #include "io/trajectory.hpp"
 
 namespace granrheo::io {
@@ -175,9 +176,10 @@ void RunDirectory::open_outputs(const protocol::ShearRun& run) {
     fs::create_directories(sample.dir);
     const std::string timeseries = (sample.dir / "timeseries.csv").string();
     const std::string trajectory = (sample.dir / "trajectory.xyz").string();
-    sample.timeseries =
-        sample.image ? std::make_unique<TimeseriesWriter>(timeseries, sample.checkpoint.timeseries)
-                     : std::make_unique<TimeseriesWriter>(timeseries);
+    const bool frictional = contact::law_has_friction(config_.contact.law);
+    sample.timeseries = sample.image ? std::make_unique<TimeseriesWriter>(
+                                           timeseries, sample.checkpoint.timeseries, frictional)
+                                     : std::make_unique<TimeseriesWriter>(timeseries, frictional);
     if (run.trajectory_every > 0) {
       sample.trajectory =
           sample.image && fs::exists(trajectory)
@@ -238,9 +240,7 @@ void RunDirectory::save_checkpoint(int k, protocol::Simulation<D>& simulation,
   checkpoint.seed = sample.seed;
   checkpoint.box_length.assign(simulation.boundary.box().length.begin(),
                                simulation.boundary.box().length.end());
-  write_file_atomically(
-      checkpoint_path(k),
-      encode_checkpoint<D>(hash_, checkpoint, simulation));
+  write_file_atomically(checkpoint_path(k), encode_checkpoint<D>(hash_, checkpoint, simulation));
   sample.checkpoint_step = state.step;
 }
 
@@ -252,7 +252,8 @@ void RunDirectory::sync() {
 }
 
 void RunDirectory::write_mean_timeseries(const std::vector<protocol::OutputRow>& rows) const {
-  TimeseriesWriter writer((dir_ / "timeseries.csv").string());
+  TimeseriesWriter writer((dir_ / "timeseries.csv").string(),
+                          contact::law_has_friction(config_.contact.law));
   for (const protocol::OutputRow& row : rows) writer.write(row);
   writer.flush();
 }

@@ -10,19 +10,25 @@
 namespace granrheo::io {
 
 nlohmann::json stability_json(const StabilityCheck& check, Step step) {
-  return {{"step", step},
-          {"verdict", check.verdict()},
-          {"contacts", check.spectrum.contacts},
-          {"power_iterations", check.spectrum.iterations},
-          {"eigenvalue_lower_bound", check.spectrum.lower},
-          {"eigenvalue_upper_bound", check.spectrum.upper},
-          {"upper_bound_valid", check.upper_bound_valid},
-          {"eigenvalue_limit", check.eigenvalue_limit},
-          {"damping_dt_lower_bound", check.damping_dt_lower},
-          {"damping_dt_upper_bound", check.damping_dt_upper},
-          {"damping_dt_limit", check.damping_dt_limit},
-          {"damping_dt_limit_one_correction", check.damping_dt_limit_one_correction},
-          {"largest_stable_dt_estimate", check.largest_stable_dt}};
+  nlohmann::json out = {{"step", step},
+                        {"verdict", check.verdict()},
+                        {"contacts", check.spectrum.contacts},
+                        {"power_iterations", check.spectrum.iterations},
+                        {"eigenvalue_lower_bound", check.spectrum.lower},
+                        {"eigenvalue_upper_bound", check.spectrum.upper},
+                        {"upper_bound_valid", check.upper_bound_valid},
+                        {"eigenvalue_limit", check.eigenvalue_limit},
+                        {"damping_dt_lower_bound", check.damping_dt_lower},
+                        {"damping_dt_upper_bound", check.damping_dt_upper},
+                        {"damping_dt_limit", check.damping_dt_limit},
+                        {"damping_dt_limit_one_correction", check.damping_dt_limit_one_correction},
+                        {"largest_stable_dt_estimate", check.largest_stable_dt}};
+  // Only a frictional law's check has these, so a frictionless summary keeps its bytes.
+  if (check.frictional) {
+    out["frictional_growth_per_step"] = check.frictional_growth;
+    out["frictional_stable_corrections"] = check.frictional_stable_corrections;
+  }
+  return out;
 }
 
 namespace {

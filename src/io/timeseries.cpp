@@ -10,32 +10,37 @@
 
 namespace granrheo::io {
 
-std::string timeseries_header() {
+std::string timeseries_header(bool frictional) {
   std::string header;
-  for (const TimeseriesColumn& column : kTimeseriesColumns) {
+  for_each_column(frictional, [&](const TimeseriesColumn& column) {
     if (!header.empty()) header += ',';
     header += column.name;
-  }
+  });
   return header;
 }
 
 const TimeseriesColumn& timeseries_column(std::string_view name) {
-  for (const TimeseriesColumn& column : kTimeseriesColumns) {
-    if (column.name == name) return column;
+  const TimeseriesColumn* found = nullptr;
+  for_each_column(true, [&](const TimeseriesColumn& column) {
+    if (column.name == name) found = &column;
+  });
+  if (found == nullptr) {
+    throw std::out_of_range(fmt::format("timeseries.csv has no column '{}'", name));
   }
-  throw std::out_of_range(fmt::format("timeseries.csv has no column '{}'", name));
+  return *found;
 }
 
-TimeseriesWriter::TimeseriesWriter(const std::string& path) : file_(path) {
-  file_.append(timeseries_header() + "\n");
+TimeseriesWriter::TimeseriesWriter(const std::string& path, bool frictional)
+    : file_(path), frictional_(frictional) {
+  file_.append(timeseries_header(frictional) + "\n");
 }
 
-TimeseriesWriter::TimeseriesWriter(const std::string& path, const FileMark& mark)
-    : file_(path, mark) {}
+TimeseriesWriter::TimeseriesWriter(const std::string& path, const FileMark& mark, bool frictional)
+    : file_(path, mark), frictional_(frictional) {}
 
-std::string format_row(const protocol::OutputRow& row) {
+std::string format_row(const protocol::OutputRow& row, bool frictional) {
   std::string text;
-  for (const TimeseriesColumn& column : kTimeseriesColumns) {
+  for_each_column(frictional, [&](const TimeseriesColumn& column) {
     if (!text.empty()) text += ',';
     const double value = column.get(row);
     // Integer columns hold counts below 2^53, exact as doubles.
@@ -44,12 +49,12 @@ std::string format_row(const protocol::OutputRow& row) {
     } else {
       fmt::format_to(std::back_inserter(text), "{:.17g}", value);
     }
-  }
+  });
   return text;
 }
 
 void TimeseriesWriter::write(const protocol::OutputRow& row) {
-  file_.append(format_row(row) + "\n");
+  file_.append(format_row(row, frictional_) + "\n");
 }
 
 void TimeseriesWriter::flush() { file_.sync(); }
@@ -73,11 +78,19 @@ bool parse_field(std::string_view field, bool integer, double& out) {
 }  // namespace
 
 std::vector<protocol::OutputRow> parse_rows(std::string_view text, const std::string& name) {
-  const std::string header = timeseries_header() + "\n";
+  // The frictional header extends the frictionless one: try the longer first.
+  bool frictional = true;
+  std::string header = timeseries_header(true) + "\n";
+  if (text.substr(0, header.size()) != header) {
+    frictional = false;
+    header = timeseries_header(false) + "\n";
+  }
   if (text.substr(0, header.size()) != header) {
     throw OutputError(name + ": line 1 is not the timeseries.csv header");
   }
   text.remove_prefix(header.size());
+  std::vector<const TimeseriesColumn*> columns;
+  for_each_column(frictional, [&](const TimeseriesColumn& column) { columns.push_back(&column); });
   std::vector<protocol::OutputRow> rows;
   std::size_t line_number = 1;
   while (!text.empty()) {
@@ -89,14 +102,14 @@ std::vector<protocol::OutputRow> parse_rows(std::string_view text, const std::st
     std::string_view rest = text.substr(0, newline);
     text.remove_prefix(newline + 1);
     protocol::OutputRow row;
-    for (std::size_t c = 0; c < kTimeseriesColumns.size(); ++c) {
-      const TimeseriesColumn& column = kTimeseriesColumns[c];
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const TimeseriesColumn& column = *columns[c];
       const std::size_t comma = rest.find(',');
       const std::string_view field = rest.substr(0, comma);
-      const bool last = c + 1 == kTimeseriesColumns.size();
+      const bool last = c + 1 == columns.size();
       if (last != (comma == std::string_view::npos)) {
         throw OutputError(fmt::format("{}: line {} has {} than {} fields", name, line_number,
-                                      last ? "more" : "fewer", kTimeseriesColumns.size()));
+                                      last ? "more" : "fewer", columns.size()));
       }
       double value = 0.0;
       if (!parse_field(field, column.integer, value)) {
@@ -117,14 +130,14 @@ std::vector<protocol::OutputRow> mean_rows(
   std::vector<protocol::OutputRow> mean = *samples.front();
   const double count = static_cast<double>(samples.size());
   for (std::size_t r = 0; r < mean.size(); ++r) {
-    for (const TimeseriesColumn& column : kTimeseriesColumns) {
-      if (column.mean == ColumnMean::shared) continue;
+    for_each_column(true, [&](const TimeseriesColumn& column) {
+      if (column.mean == ColumnMean::shared) return;
       double sum = 0.0;
       for (const auto* rows : samples) sum += column.get((*rows)[r]);
       column.set(mean[r], column.mean == ColumnMean::rounded_mean
                               ? static_cast<double>(std::llround(sum / count))
                               : sum / count);
-    }
+    });
     double largest = 0.0;
     for (const auto* rows : samples) {
       largest = std::max(largest, (*rows)[r].stress.max_overlap_ratio);

@@ -4,6 +4,7 @@
 // readers (parse_rows, io/timeseries_reader.hpp) and the ensemble mean, so a column cannot be
 // written under one name and read under another. Today's columns:
 //   step,t,cycle,transient,gamma,gamma_dot,S,S_el,S_dis,S_kin,P,Z,Z_nr,rattlers,E_el,E_kin,D
+// and, for a frictional contact law, sliding (kFrictionColumns).
 // `transient` is 1 for rows the protocol marks transient (analysis drops them). Z is the mean
 // contact number of all grains, Z_nr that of the non-rattlers. E_el, E_kin (energies) and
 // D (the dashpots' dissipation rate) are sums over the box, not per grain. Numbers are written with
@@ -65,20 +66,36 @@ inline constexpr std::array kTimeseriesColumns{
     GRANRHEO_COLUMN("D", false, mean, stress.dissipation_rate, double),
 };
 
+// A frictional law's run writes these after the columns above (a frictionless run's file keeps
+// the columns it always had): `sliding`, the fraction of the contacts at the Coulomb limit.
+inline constexpr std::array kFrictionColumns{
+    GRANRHEO_COLUMN("sliding", false, mean, stress.sliding_fraction, double),
+};
+
 #undef GRANRHEO_COLUMN
 
+// Every column of a run's file in order: kTimeseriesColumns, then kFrictionColumns if
+// `frictional`.
+template <class Visit>
+void for_each_column(bool frictional, Visit&& visit) {
+  for (const TimeseriesColumn& column : kTimeseriesColumns) visit(column);
+  if (frictional) {
+    for (const TimeseriesColumn& column : kFrictionColumns) visit(column);
+  }
+}
+
 // The header line (without newline): the column names joined by commas.
-std::string timeseries_header();
+std::string timeseries_header(bool frictional = false);
 
 // The column of that name; throws std::out_of_range for a name not in the table.
 const TimeseriesColumn& timeseries_column(std::string_view name);
 
 class TimeseriesWriter {
  public:
-  // A new file with its header line.
-  explicit TimeseriesWriter(const std::string& path);
+  // A new file with its header line; `frictional`: with kFrictionColumns.
+  explicit TimeseriesWriter(const std::string& path, bool frictional = false);
   // The existing file cut back to `mark` (its header and the rows before a checkpoint).
-  TimeseriesWriter(const std::string& path, const FileMark& mark);
+  TimeseriesWriter(const std::string& path, const FileMark& mark, bool frictional = false);
 
   void write(const protocol::OutputRow& row);
   // Writes out the buffered rows and fsyncs: they are on disk.
@@ -87,14 +104,17 @@ class TimeseriesWriter {
 
  private:
   AppendOnlyFile file_;
+  bool frictional_;
 };
 
 // One CSV row (without newline), as written by TimeseriesWriter.
-std::string format_row(const protocol::OutputRow& row);
+std::string format_row(const protocol::OutputRow& row, bool frictional = false);
 
-// The rows of a timeseries.csv text as written by TimeseriesWriter (header line first), exactly:
-// every number was written with 17 significant digits. StressSample::max_overlap_ratio is not a
-// column and reads as 0. Throws OutputError naming `name` and the line on anything else.
+// The rows of a timeseries.csv text as written by TimeseriesWriter (header line first, with or
+// without kFrictionColumns), exactly: every number was written with 17 significant digits.
+// StressSample::max_overlap_ratio is not a column and reads as 0, and so do the friction
+// columns of a file without them. Throws OutputError naming `name` and the line on anything
+// else.
 std::vector<protocol::OutputRow> parse_rows(std::string_view text, const std::string& name);
 
 // The ensemble mean of samples that share their row times, row by row, column by column as

@@ -31,6 +31,7 @@ struct StressSample {
   double dissipation_rate = 0.0;          // D: power taken out by the dashpots, sum eta v_ij^2
   double contact_number = 0.0;            // Z: mean number of contacts per grain
   double max_overlap_ratio = 0.0;         // largest overlap / smaller diameter of its pair
+  double sliding_fraction = 0.0;          // of the contacts, those at the Coulomb limit
 };
 
 // `grains`: the number of grains (for the mean contact number).
@@ -53,6 +54,9 @@ StressSample reduce_stress(const StepObservables& parts, std::size_t grains, dou
   sample.kinetic_energy = 0.5 * kinetic.trace + 0.5 * kinetic.rotational;
   sample.dissipation_rate = contact.dissipation;
   sample.max_overlap_ratio = contact.max_overlap_ratio;
+  sample.sliding_fraction = contact.contacts == 0 ? 0.0
+                                                  : static_cast<double>(contact.sliding) /
+                                                        static_cast<double>(contact.contacts);
   // Each contact counts for both of its grains.
   sample.contact_number =
       grains == 0 ? 0.0 : 2.0 * static_cast<double>(contact.contacts) / static_cast<double>(grains);

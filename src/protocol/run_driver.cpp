@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "contact/laws.hpp"
+#include "integrate/frictional_stability.hpp"
 
 namespace granrheo::protocol {
 
@@ -81,6 +82,25 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
     check.spectrum =
         recheck ? contact_spectrum<D>(particles.size(), contacts, weight, 50, 1e-3, warm_start)
                 : contact_spectrum<D>(particles.size(), contacts, weight, 300, 1e-6, warm_start);
+    if constexpr (contact::is_frictional_v<std::decay_t<decltype(law)>>) {
+      // The normal modes alone do not decide a frictional step
+      // (integrate/frictional_stability.hpp).
+      const auto linearised = LinearisedFrictionalStep<D>::of(particles, contacts, weight);
+      FrictionalScheme scheme{run.dt, law.mode_scale(), law.tangential_mode_scale(),
+                              static_cast<int>(run.velocity_corrections)};
+      check.frictional = true;
+      check.frictional_growth = linearised.growth_per_step(
+          scheme, recheck ? kFrictionalRecheckSteps : kFrictionalCheckSteps);
+      if (check.frictional_amplified() && !recheck) {
+        for (int corrections = scheme.corrections + 1; corrections <= 8; ++corrections) {
+          scheme.corrections = corrections;
+          if (linearised.growth_per_step(scheme, kFrictionalCheckSteps) <= kFrictionalAmplified) {
+            check.frictional_stable_corrections = corrections;
+            break;
+          }
+        }
+      }
+    }
     return law.mode_scale();
   });
   const double mass = particles.mass;

@@ -63,7 +63,7 @@ std::vector<std::string> digest(protocol::Simulation<D>& simulation) {
 
 // The bits of a row: every number it holds, max_overlap_ratio included.
 std::string row_bits(const protocol::OutputRow& row) {
-  std::string bits = io::format_row(row);
+  std::string bits = io::format_row(row, true);
   const double values[] = {row.t,
                            row.gamma,
                            row.gamma_dot,

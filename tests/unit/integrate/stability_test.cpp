@@ -279,7 +279,6 @@ TEST(ContactSpectrum, NoContactsNoEigenvalue) {
   EXPECT_STREQ(check.verdict(), "estimated stable");
 }
 
-// The three verdicts from the bounds against the limit.
 TEST(StabilityCheck, VerdictFromTheBounds) {
   StabilityCheck check;
   check.checked = true;
@@ -296,6 +295,41 @@ TEST(StabilityCheck, VerdictFromTheBounds) {
   check.spectrum.upper = 4.0;
   check.upper_bound_valid = false;
   EXPECT_STREQ(check.verdict(), "estimated stable");
+  // A frictional law's linearised step decides alone (integrate/frictional_stability.hpp): the
+  // scalar modes assume the plain fixed point, not the relaxed corrections.
+  check.frictional = true;
+  check.frictional_growth = kFrictionalAmplified;
+  EXPECT_STREQ(check.verdict(), "estimated stable");
+  check.spectrum.lower = 6.0;
+  EXPECT_STREQ(check.verdict(), "estimated stable");
+  check.frictional_growth = 1.01;
+  EXPECT_STREQ(check.verdict(), "unstable");
+}
+
+// Dashpot alone, one correction relaxed by theta = 1 / (1 + h/2) (h = c dt): the prediction
+// P1 = theta (U + A0/2) + (1 - theta) P0 with A0 = -h P0 is theta U whatever P0 is, the implicit
+// midpoint velocity U / (1 + h/2) exactly. So A = -h U / (1 + h/2), the map's eigenvalues are 1
+// (the position), (1 - h/2) / (1 + h/2) and 0: stable for every h, where the plain fixed point
+// is unstable beyond h = 2 (DashpotAloneLimitsDerivedByHand).
+TEST(StepMap, RelaxedCorrectionIsTheImplicitMidpointDerivedByHand) {
+  for (const double h : {0.5, 3.0, 10.0}) {
+    const double theta = 1.0 / (1.0 + 0.5 * h);
+    const std::array<double, 9> map = step_map(0.0, h, 1, theta);
+    Eigen::Matrix3d matrix;
+    for (int row = 0; row < 3; ++row) {
+      for (int column = 0; column < 3; ++column) matrix(row, column) = map[row * 3 + column];
+    }
+    Eigen::Vector3d moduli =
+        Eigen::EigenSolver<Eigen::Matrix3d>(matrix, false).eigenvalues().cwiseAbs();
+    std::sort(moduli.data(), moduli.data() + 3);
+    EXPECT_NEAR(moduli[0], 0.0, 1e-12) << h;
+    EXPECT_NEAR(moduli[1], std::abs(1.0 - 0.5 * h) / (1.0 + 0.5 * h), 1e-12) << h;
+    EXPECT_NEAR(moduli[2], 1.0, 1e-12) << h;
+    EXPECT_NEAR(step_map_spectral_radius(0.0, h, 1, theta), 1.0, 1e-12) << h;
+    if (h > 2.0) {
+      EXPECT_GT(step_map_spectral_radius(0.0, h, 1), 1.0 + 1e-3) << h;
+    }
+  }
 }
 
 }  // namespace
