@@ -15,7 +15,7 @@ JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
 .PHONY: deps build run test asan-test format-check bench paper fig2 protocols jamming validation \
-        rheology fuzz clean
+        rheology friction fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -70,6 +70,12 @@ protocols: build
 # resumes.
 jamming: build
 	bash scripts/jamming.sh
+
+# The frictional runs of docs/friction.md (time-step series, Fig. 2 protocol at mu = 0, 0.1, 1),
+# then their tables and figure.
+friction: build
+	bash scripts/friction.sh
+	/usr/bin/python3 scripts/friction_tables.py runs/friction docs/figures/friction-fig2.png
 
 # Linear modulus, softening strain and flow-curve scaling across jamming (docs/rheology.md);
 # resumes.

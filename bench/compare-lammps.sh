@@ -29,21 +29,32 @@
 # at dt = 0.2 it heats and unjams the dense packings, docs/physics.md, so not the physics of
 # the default).
 #
-# Environment: BUILD_DIR (default build/release), OUT (default runs/compare-lammps), REPEATS,
-# STEPS, N, OUTPUT_EVERY (default 3, granrheo's auto_output_every), SYSTEMS, CORRECTIONS
-# (granrheo's integrator.velocity_corrections; default: unset, the config default, 1).
+# FRICTION=1 compares the frictional laws instead: granrheo's contact.law = "linear-friction"
+# with its defaults (kt = 2/7, eta_t = 1/2, mu = 0.5; two velocity corrections) against
+# LAMMPS's pair gran/hooke/history 1 2/7 2 1 0.5 1 (gamma_t m_eff = eta_t with m_eff = 1/2;
+# dampflag 1) and fix nve/sphere (with `disc` in 2D: granrheo's disks have I = m R^2 / 2).
+#
+# DT (default 0.2) sets both codes' time step, for a time-step series: keep STEPS * DT fixed to
+# compare the same strain history.
+#
+# Environment: BUILD_DIR (default build/release), OUT (default runs/compare-lammps, or
+# runs/compare-lammps-friction), REPEATS, STEPS, N, OUTPUT_EVERY (default 3, granrheo's
+# auto_output_every), SYSTEMS, CORRECTIONS (granrheo's integrator.velocity_corrections;
+# default: unset, the law's default: 1, or 2 with friction), FRICTION.
 # Installs Debian's lammps package (binary lmp) when lmp is missing.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build/release}
-OUT=${OUT:-runs/compare-lammps}
+FRICTION=${FRICTION:-}
+if [[ -n $FRICTION ]]; then OUT=${OUT:-runs/compare-lammps-friction}; else OUT=${OUT:-runs/compare-lammps}; fi
 REPEATS=${REPEATS:-3}
 STEPS=${STEPS:-5000}
 N=${N:-4000}
 OUTPUT_EVERY=${OUTPUT_EVERY:-3}
 SYSTEMS=${SYSTEMS:-"3:0.67 2:0.87 2:0.67"}
 CORRECTIONS=${CORRECTIONS:-}
+DT=${DT:-0.2}
 GRANRHEO=$BUILD_DIR/src/cli/granrheo
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 
@@ -65,7 +76,7 @@ done
 LAMMPS_VERSION=$( (lmp -h || true) | awk '/Large-scale Atomic/ && !v { sub(/.*Simulator - /, ""); v = $0 } END { print v }')
 
 # shear.cycles for exactly STEPS steps: total_steps rounds up, half a step short gives STEPS.
-PERIOD_STEPS=$(awk 'BEGIN { printf "%.17g", 2 * atan2(0, -1) / 0.01 / 0.2 }')
+PERIOD_STEPS=$(awk -v dt="$DT" 'BEGIN { printf "%.17g", 2 * atan2(0, -1) / 0.01 / dt }')
 CYCLES=$(awk -v s="$STEPS" -v p="$PERIOD_STEPS" 'BEGIN { printf "%.17g", (s - 0.5) / p }')
 
 median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
@@ -86,16 +97,16 @@ print           "data file total mass = \${data_mass}"
 # granrheo's grains all have mass 1 (the data file's densities give it; this holds it whatever
 # a LAMMPS version makes of a 2D density).
 set             group all mass 1.0
-pair_style      gran/hooke 1.0 0.0 2.0 0.0 0.0 0
+pair_style      $LAMMPS_PAIR
 pair_coeff      * *
 neighbor        0.3 bin
 neigh_modify    delay 0 every 1 check yes
-timestep        0.2
+timestep        $DT
 variable        Ly equal \$(ly)
 variable        tilt equal 1.0*(1.0-cos(0.01*time))*\${Ly}
 variable        tilt_rate equal 1.0*0.01*sin(0.01*time)*\${Ly}
 fix             shear all deform 1 xy variable v_tilt v_tilt_rate remap v flip yes
-fix             integrate all nve/sphere
+fix             integrate all nve/sphere$([[ -n $FRICTION && $2 -eq 2 ]] && echo " disc")
 EOF
   if [[ $2 -eq 2 ]]; then echo "fix             plane all enforce2d" >>"$1"; fi
   cat >>"$1" <<EOF
@@ -141,6 +152,13 @@ compare_start() {  # $1 = data file, $2 = trajectory.xyz
        END { if (seen != n) worst = "mismatch(" seen "/" n ")"; print worst }' "$1" "$2"
 }
 
+if [[ -n $FRICTION ]]; then
+  LAMMPS_PAIR="gran/hooke/history 1.0 0.285714285714285714 2.0 1.0 0.5 1"
+  LAW=(--set contact.law=linear-friction)
+else
+  LAMMPS_PAIR="gran/hooke 1.0 0.0 2.0 0.0 0.0 0"
+  LAW=()
+fi
 mkdir -p "$OUT"
 SUMMARY=()
 echo "compare-lammps: N = $N, $STEPS steps, $REPEATS repeats, output every $OUTPUT_EVERY steps," \
@@ -152,7 +170,8 @@ for system in $SYSTEMS; do
   name=${dimension}d-phi$phi
   dir=$OUT/$name
   mkdir -p "$dir"
-  config=(--set system.dimension="$dimension" --set system.phi="$phi" --set system.n="$N")
+  config=(--set system.dimension="$dimension" --set system.phi="$phi" --set system.n="$N"
+    --set integrator.dt="$DT" "${LAW[@]}")
   if [[ -n $CORRECTIONS ]]; then config+=(--set integrator.velocity_corrections="$CORRECTIONS"); fi
   "$GRANRHEO" export-lammps "${config[@]}" --out "$dir/packing.data" --threads 1
   write_lammps_input "$dir/in.shear" "$dimension"
@@ -197,8 +216,10 @@ for system in $SYSTEMS; do
     "LAMMPS -pxy contact $l_max ($l_mean); LAMMPS total mass from the data file $data_mass"
   SUMMARY+=("$(jq -n -c \
     --arg system "$name" --argjson dimension "$dimension" --argjson phi "$phi" \
-    --argjson n "$N" --argjson steps "$STEPS" --argjson repeats "$REPEATS" \
-    --argjson output_every "$OUTPUT_EVERY" --argjson corrections "${CORRECTIONS:-1}" \
+    --argjson n "$N" --argjson steps "$STEPS" --argjson dt "$DT" --argjson repeats "$REPEATS" \
+    --argjson output_every "$OUTPUT_EVERY" \
+    --argjson corrections "$(jq .config.integrator.velocity_corrections "$dir/granrheo-1/summary.json")" \
+    --arg lammps_pair "$LAMMPS_PAIR" \
     --argjson granrheo "$(printf '%s\n' "${granrheo_rates[@]}" | json_array)" \
     --argjson lammps "$(printf '%s\n' "${lammps_rates[@]}" | json_array)" \
     --argjson ratio "$ratio" --argjson granrheo_builds "$granrheo_builds" \
@@ -208,8 +229,8 @@ for system in $SYSTEMS; do
     --argjson l_max "$l_max" --argjson l_mean "$l_mean" --arg data_mass "$data_mass" \
     --arg lammps_version "$LAMMPS_VERSION" --arg date "$(date -u +%Y-%m-%dT%H:%M:%SZ)" \
     '{benchmark: "compare-lammps", system: $system, dimension: $dimension, phi: $phi, n: $n,
-      steps: $steps, repeats: $repeats, output_every: $output_every, threads: 1,
-      granrheo_velocity_corrections: $corrections,
+      steps: $steps, dt: $dt, repeats: $repeats, output_every: $output_every, threads: 1,
+      granrheo_velocity_corrections: $corrections, lammps_pair_style: $lammps_pair,
       granrheo_steps_per_s: $granrheo, lammps_steps_per_s: $lammps,
       median_ratio_granrheo_over_lammps: $ratio,
       granrheo_neighbor_builds: $granrheo_builds, lammps_neighbor_builds: $lammps_builds,

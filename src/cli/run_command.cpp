@@ -157,11 +157,15 @@ std::string rounded_up(double value) {
 std::string stability_message(const StabilityCheck& check, int velocity_corrections) {
   const std::string verdict = check.verdict();
   if (check.frictional_amplified()) {
-    const std::string remedy =
-        check.frictional_stable_corrections > 0
-            ? fmt::format("integrator.velocity_corrections = {} (the fewest that are stable here)",
-                          check.frictional_stable_corrections)
-            : std::string("a smaller integrator.dt (no number of corrections up to 8 is stable)");
+    std::string remedy;
+    if (check.frictional_stable_corrections > 0) {
+      remedy = fmt::format("integrator.velocity_corrections = {} (the fewest that are stable here)",
+                           check.frictional_stable_corrections);
+    } else if (check.frictional_stable_corrections == StabilityCheck::kNoneStable) {
+      remedy = "a smaller integrator.dt (no number of corrections up to 8 is stable)";
+    } else {
+      remedy = "more integrator.velocity_corrections or a smaller integrator.dt";
+    }
     return fmt::format(
         "the integrator is unstable on this packing's frictional modes: with "
         "velocity_corrections = {} the linearised step, every contact sticking, grows by {:.4f} "

@@ -516,16 +516,19 @@ class ContactSet {
         add_stress_terms(law, f, record, unit, row_sums);
         // r_x F_t,y: the tangential force's share of the shear virial (F_t is normal to r, so
         // it adds nothing to the trace); its spring's energy and the power it dissipates: the
-        // dashpot's, and for a sliding contact the slider's -F_el . v_t (a sticking spring
-        // stores that power instead).
+        // dashpot's, and for a sliding contact the slider's, the spring energy the cut of the
+        // stretch takes away in this step, (E(xi) - E(xi')) / dt (a sticking spring stores
+        // the power it receives).
         const double r_x = distance * unit[0];
         row_sums.elastic_xy += r_x * ft.elastic[1];
         row_sums.dissipative_xy += r_x * ft.dissipative[1];
-        row_sums.elastic_energy += law.template tangential_energy<D>(record, ft.stretch);
+        const double spring_energy = law.template tangential_energy<D>(record, ft.stretch);
+        row_sums.elastic_energy += spring_energy;
         double power = 0.0;
-        for (int d = 0; d < D; ++d) {
-          power -= ft.dissipative[d] * tangential_velocity[d];
-          if (ft.sliding) power -= ft.elastic[d] * tangential_velocity[d];
+        for (int d = 0; d < D; ++d) power -= ft.dissipative[d] * tangential_velocity[d];
+        if (ft.sliding) {
+          power += (law.template tangential_energy<D>(record, tangential.stretch) - spring_energy) /
+                   friction.dt;
         }
         row_sums.dissipation += power;
         row_sums.sliding += ft.sliding ? 1 : 0;

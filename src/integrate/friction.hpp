@@ -21,8 +21,11 @@
 //   xi_n  = xi_{n-1} + d - (d . m) m
 // r_ij,n - r_ij,n-1 is the drift of the pair exactly (peculiar and affine parts, the image shift
 // included), m the midpoint normal: the midpoint rule, second order as the drift is. xi_n is then
-// turned into the tangent plane of n_n with its length kept (LAMMPS's gran/*/history rotate it
-// the same way), so that a rigid rotation of the pair does not stretch the spring.
+// turned into the tangent plane of n_n with its length kept (as LAMMPS's pair granular does in
+// its linear_history tangential model; gran/*/history only drop the normal part), so that a
+// rigid rotation of the pair neither stretches nor shortens the spring. LAMMPS takes the lever
+// arms as the full radii; a_i + a_j = |r_ij| here keeps the angular momentum exact (a
+// difference of O(delta / R) in the torques).
 // In 2D a spin is its z component: w x n = w (-n_y, n_x), and n x F = n_x F_y - n_y F_x.
 #pragma once
 

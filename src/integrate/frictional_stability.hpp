@@ -18,15 +18,18 @@
 // the explicit corrections beyond their limit. The geometric stiffness and the SLLOD coupling
 // are left out, as in stability.hpp.
 //
-// The map is iterated from a fixed pseudo-random displacement at rest (U = B = 0), renormalised
-// every step; the mean growth of the norm per step over the last quarter of the steps estimates
-// the spectral radius of the map. The free modes (the packing's translation, grains without
-// contacts, a grain spinning about its only contact's normal) have radius 1 with a Jordan
-// block, but their velocity part is not driven by the others (the forces have no component
-// along a common null vector of stiffness and damping), so from rest they stay where they
-// start: a stable packing's growth tends to 1, and an amplified mode of radius r stands out
-// once r^steps is large against the start's share of it (~1/sqrt(grains)), for r above about
-// 1.01 after the first check's 1000 steps.
+// The map is iterated from a fixed pseudo-random displacement at rest (U = B = 0), rescaled
+// every step to unit energy m U^2 + dt^2 x K x (kinetic, at the half step, and elastic); the
+// mean growth of the square root of that energy per step over the last quarter of the steps
+// estimates the spectral radius of the map. An energy, not a plain norm: the leapfrog keeps an
+// undamped mode's energy to O(omega dt) while its coordinates swing from x to v and back, so a
+// slow, barely damped mode does not read as growing within the window. The free modes (the
+// packing's translation, grains without contacts, a grain spinning about its only contact's
+// normal) have radius 1 with a Jordan block, but they carry no energy from rest (their velocity
+// part is not driven by the others: the forces have no component along a common null vector of
+// stiffness and damping). So a stable packing's growth tends to 1 or below, and an amplified
+// mode of radius r stands out once r^steps is large against the start's share of it
+// (~1/sqrt(grains)), for r above about 1.01 after the first check's 1000 steps.
 #pragma once
 
 #include <array>
@@ -138,11 +141,37 @@ class LinearisedFrictionalStep {
         value = static_cast<double>(seed >> 11) * 0x1.0p-53 - 0.5;
       }
     }
+    // The energy of the state, per unit mass: m U^2 + dt^2 x K x, from the springs' share of
+    // the first evaluation.
+    std::vector<double> elastic(size), unit_mass(size);
+    for (std::size_t i = 0; i < grains_; ++i) {
+      for (int d = 0; d < D; ++d) unit_mass[i * D + d] = mass_;
+      for (int s = 0; s < S; ++s) unit_mass[t + i * S + s] = inertia_[i];
+    }
     const int measured_from = steps - steps / 4;
     double log_growth = 0.0;
+    int measured = 0;
     for (int step = 0; step < steps; ++step) {
       for (std::size_t k = 0; k < size; ++k) p[k] = u[k] + 0.5 * b[k];
-      accelerations(scheme, x, p, a);
+      accelerations(scheme, x, p, a, &elastic);
+      double energy = 0.0;
+      for (std::size_t k = 0; k < size; ++k) {
+        energy += unit_mass[k] * (u[k] * u[k] - x[k] * elastic[k]);
+      }
+      if (!(energy > 0.0)) return std::isfinite(energy) ? 0.0 : INFINITY;
+      // The state was scaled to energy 1 at the last step: this is the step's growth.
+      if (step > 0 && step >= measured_from) {
+        log_growth += 0.5 * std::log(energy);
+        ++measured;
+      }
+      const double scale = 1.0 / std::sqrt(energy);
+      for (std::size_t k = 0; k < size; ++k) {
+        x[k] *= scale;
+        u[k] *= scale;
+        b[k] *= scale;
+        p[k] *= scale;
+        a[k] *= scale;
+      }
       for (int pass = 0; pass < scheme.corrections; ++pass) {
         for (std::size_t i = 0; i < grains_; ++i) {
           for (int d = 0; d < D; ++d) {
@@ -156,22 +185,10 @@ class LinearisedFrictionalStep {
         }
         accelerations(scheme, x, p, a);
       }
-      double norm_squared = 0.0;
       for (std::size_t k = 0; k < size; ++k) {
         u[k] += a[k];
         x[k] += u[k];
         b[k] = a[k];
-        norm_squared += x[k] * x[k] + u[k] * u[k] + b[k] * b[k];
-      }
-      if (!(norm_squared > 0.0)) return 0.0;
-      if (!std::isfinite(norm_squared)) return INFINITY;
-      const double norm = std::sqrt(norm_squared);
-      if (step >= measured_from) log_growth += std::log(norm);
-      const double scale = 1.0 / norm;
-      for (std::size_t k = 0; k < size; ++k) {
-        x[k] *= scale;
-        u[k] *= scale;
-        b[k] *= scale;
       }
     }
     if (state != nullptr) {
@@ -179,15 +196,18 @@ class LinearisedFrictionalStep {
       state->insert(state->end(), u.begin(), u.end());
       state->insert(state->end(), b.begin(), b.end());
     }
-    return std::exp(log_growth / (steps - measured_from));
+    return std::exp(log_growth / measured);
   }
 
  private:
-  // a = dt^2 M^-1 f(x, v) with p = dt v: the linearised contact forces and torques.
+  // a = dt^2 M^-1 f(x, v) with p = dt v: the linearised contact forces and torques; `elastic`
+  // (optional) gets the springs' share alone, -dt^2 M^-1 K x.
   void accelerations(const FrictionalScheme& scheme, const std::vector<double>& x,
-                     const std::vector<double>& p, std::vector<double>& a) const {
+                     const std::vector<double>& p, std::vector<double>& a,
+                     std::vector<double>* elastic = nullptr) const {
     const std::size_t t = grains_ * D;
     std::fill(a.begin(), a.end(), 0.0);
+    if (elastic != nullptr) std::fill(elastic->begin(), elastic->end(), 0.0);
     const double dt = scheme.dt, dt2 = dt * dt;
     for (const LinearisedContact<D>& c : contacts_) {
       friction::Spin<D> angle_i, angle_j, spin_i, spin_j;
@@ -210,21 +230,31 @@ class LinearisedFrictionalStep {
       const auto p_t = friction::tangential_velocity<D>(
           dp, friction::contact_spin<D>(c.arms, spin_i, spin_j), c.normal);
       const double w = c.weight;
-      const double normal_force =
-          -w * (scheme.normal.stiffness * dt2 * dx_n + scheme.normal.damping * dt * dp_n);
-      std::array<double, D> tangential_force;
+      const double normal_spring = -w * scheme.normal.stiffness * dt2 * dx_n;
+      const double normal_force = normal_spring - w * scheme.normal.damping * dt * dp_n;
+      std::array<double, D> tangential_spring, tangential_force;
       for (int d = 0; d < D; ++d) {
-        tangential_force[d] = -w * (scheme.tangential.stiffness * dt2 * u_t[d] +
-                                    scheme.tangential.damping * dt * p_t[d]);
-        const double f = normal_force * c.normal[d] + tangential_force[d];
-        a[c.i * D + d] += f / mass_;
-        a[c.j * D + d] -= f / mass_;
+        tangential_spring[d] = -w * scheme.tangential.stiffness * dt2 * u_t[d];
+        tangential_force[d] = tangential_spring[d] - w * scheme.tangential.damping * dt * p_t[d];
       }
-      const friction::Spin<D> n_cross_f = friction::normal_cross<D>(c.normal, tangential_force);
-      for (int s = 0; s < S; ++s) {
-        a[t + c.i * S + s] -= c.arms.own * n_cross_f[s] / inertia_[c.i];
-        a[t + c.j * S + s] -= c.arms.other * n_cross_f[s] / inertia_[c.j];
-      }
+      add_pair(c, normal_force, tangential_force, a);
+      if (elastic != nullptr) add_pair(c, normal_spring, tangential_spring, *elastic);
+    }
+  }
+
+  // The pair's force F_n n + F_t on i and its opposite on j, and their torques -a n x F_t.
+  void add_pair(const LinearisedContact<D>& c, double normal_force,
+                const std::array<double, D>& tangential_force, std::vector<double>& a) const {
+    const std::size_t t = grains_ * D;
+    for (int d = 0; d < D; ++d) {
+      const double f = normal_force * c.normal[d] + tangential_force[d];
+      a[c.i * D + d] += f / mass_;
+      a[c.j * D + d] -= f / mass_;
+    }
+    const friction::Spin<D> n_cross_f = friction::normal_cross<D>(c.normal, tangential_force);
+    for (int s = 0; s < S; ++s) {
+      a[t + c.i * S + s] -= c.arms.own * n_cross_f[s] / inertia_[c.i];
+      a[t + c.j * S + s] -= c.arms.other * n_cross_f[s] / inertia_[c.j];
     }
   }
 

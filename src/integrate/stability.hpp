@@ -174,10 +174,13 @@ struct StabilityCheck {
   bool checked = false;           // false: no check was made (a run with no step left)
   // Frictional laws (integrate/frictional_stability.hpp): the linearised step's growth per step
   // with the run's corrections (0 for a frictionless law), and the fewest corrections up to 8
-  // whose step amplifies no mode (-1: none, or not searched because the run's is stable).
+  // whose step amplifies no mode: kNotSearched when the run's is stable or on a recheck during
+  // the run, kNoneStable when no number up to 8 is.
   bool frictional = false;
   double frictional_growth = 0.0;
-  int frictional_stable_corrections = -1;
+  static constexpr int kNotSearched = 0;
+  static constexpr int kNoneStable = -1;
+  int frictional_stable_corrections = kNotSearched;
   bool frictional_amplified() const {
     return frictional && frictional_growth > kFrictionalAmplified;
   }
@@ -194,10 +197,14 @@ struct StabilityCheck {
   }
 };
 
-// The stability check that lies closest to (or furthest beyond) its limit.
+// The stability check that lies closest to (or furthest beyond) its limit: for a frictional law
+// the one whose linearised step grows the most (its verdict's measure), else the one whose
+// lower bound lies nearest the eigenvalue limit.
 inline bool closer_to_limit(const StabilityCheck& a, const StabilityCheck& b) {
   auto margin = [](const StabilityCheck& c) {
-    return c.checked && c.eigenvalue_limit > 0.0 ? c.spectrum.lower / c.eigenvalue_limit : -1.0;
+    if (!c.checked) return -1.0;
+    if (c.frictional) return c.frictional_growth;
+    return c.eigenvalue_limit > 0.0 ? c.spectrum.lower / c.eigenvalue_limit : -1.0;
   };
   return margin(a) > margin(b);
 }

@@ -333,6 +333,25 @@ constexpr KeySpec omitted_when_default(std::string_view name) {
                  }};
 }
 
+// A key of the frictional laws: written whenever the law is frictional, so that such a run's
+// config.toml states its friction, and otherwise only when it differs from its default (which
+// the validation refuses), so that a frictionless config.toml stays as it was before friction.
+template <auto Field>
+constexpr KeySpec friction_key(std::string_view name) {
+  return KeySpec{
+      name,
+      [](const toml::node& node, Config& config, const Where& where) {
+        read_value(node, config.contact.*Field, where);
+      },
+      [](const Config& config) -> std::optional<std::string> {
+        const auto& value = config.contact.*Field;
+        if (!contact::law_has_friction(config.contact.law) && value == ContactConfig{}.*Field) {
+          return std::nullopt;
+        }
+        return write_value(value);
+      }};
+}
+
 // Order here is the order of `to_toml`'s output: sections, then keys, as in config.hpp.
 constexpr std::array kKeys{
     key<&Config::system, &SystemConfig::dimension>("system.dimension"),
@@ -345,9 +364,9 @@ constexpr std::array kKeys{
     omitted_when_default<&Config::contact, &ContactConfig::law>("contact.law"),
     key<&Config::contact, &ContactConfig::k>("contact.k"),
     key<&Config::contact, &ContactConfig::eta>("contact.eta"),
-    omitted_when_default<&Config::contact, &ContactConfig::kt>("contact.kt"),
-    omitted_when_default<&Config::contact, &ContactConfig::eta_t>("contact.eta_t"),
-    omitted_when_default<&Config::contact, &ContactConfig::mu>("contact.mu"),
+    friction_key<&ContactConfig::kt>("contact.kt"),
+    friction_key<&ContactConfig::eta_t>("contact.eta_t"),
+    friction_key<&ContactConfig::mu>("contact.mu"),
     key<&Config::integrator, &IntegratorConfig::dt>("integrator.dt"),
     // Written resolved: a run's config.toml names the corrections it made.
     KeySpec{"integrator.velocity_corrections",
@@ -939,17 +958,38 @@ void validate(const Config& config) {
   // that cannot be stable even for a single contact is refused here.
   // A contact's stiffness is k for the linear law alone; the Hertzian one's grows with the
   // overlap (contact/hertz_spring.hpp), so its runs are judged by the stability check.
+  // With linear-friction a contact also has its tangential mode: the contact points' relative
+  // tangential motion has the inverse mass 2/m + 2 R^2/I = (2 + 2/f)/m (translation and rotation
+  // of both grains, I = f m R^2, lever arms R at the contact's onset), so omega_t^2 =
+  // kt (2 + 2/f) / m and dt < 2 / omega_t (tests/unit/integrate/frictional_stability_test.cpp).
   const double dt = config.integrator.dt;
   const double mass = Particles<3>().mass;
-  const double dt_max = std::sqrt(2.0 * mass / config.contact.k);
-  if (config.contact.law != "linear") {
-    if (!(dt > 0.0)) fail_range("integrator.dt", "0 < dt", format_double(dt));
-  } else if (!(dt > 0.0 && dt < dt_max)) {
-    fail_range("integrator.dt",
-               fmt::format("0 < dt < sqrt(2m/k) = {:.6g} (leapfrog stability limit of one "
-                           "contact, m = {}, k = {})",
-                           dt_max, format_double(mass), format_double(config.contact.k)),
-               format_double(dt));
+  const double dt_normal = std::sqrt(2.0 * mass / config.contact.k);
+  const bool disks = config.system.dimension == 2;
+  const double inertia_factor = disks ? Particles<2>::kInertiaFactor : Particles<3>::kInertiaFactor;
+  const double dt_tangential =
+      2.0 / std::sqrt(config.contact.kt * (2.0 + 2.0 / inertia_factor) / mass);
+  if (config.contact.law == "linear" ||
+      (config.contact.law == "linear-friction" && dt_normal <= dt_tangential)) {
+    if (!(dt > 0.0 && dt < dt_normal)) {
+      fail_range("integrator.dt",
+                 fmt::format("0 < dt < sqrt(2m/k) = {:.6g} (leapfrog stability limit of one "
+                             "contact, m = {}, k = {})",
+                             dt_normal, format_double(mass), format_double(config.contact.k)),
+                 format_double(dt));
+    }
+  } else if (config.contact.law == "linear-friction") {
+    if (!(dt > 0.0 && dt < dt_tangential)) {
+      fail_range("integrator.dt",
+                 fmt::format("0 < dt < 2 / sqrt(kt (2 + 2/f) / m) = {:.6g} (leapfrog stability "
+                             "limit of one contact's tangential mode, m = {}, kt = {}, I = f m "
+                             "R^2 with f = {})",
+                             dt_tangential, format_double(mass), format_double(config.contact.kt),
+                             format_double(inertia_factor)),
+                 format_double(dt));
+    }
+  } else if (!(dt > 0.0)) {
+    fail_range("integrator.dt", "0 < dt", format_double(dt));
   }
 
   if (const std::int64_t corrections = velocity_corrections(config);

@@ -48,7 +48,8 @@ OutputRow protocol_row(const StrainProtocol& strain, Step n, double dt) {
 
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start, bool recheck) {
+                               std::vector<double>* warm_start, bool recheck,
+                               std::vector<double>* frictional_state) {
   const Particles<D>& particles = simulation.particles;
   // The step sets the time and the image shifts again before it uses them.
   simulation.boundary.set_time(time_at(n, run.dt));
@@ -90,8 +91,9 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
                               static_cast<int>(run.velocity_corrections)};
       check.frictional = true;
       check.frictional_growth = linearised.growth_per_step(
-          scheme, recheck ? kFrictionalRecheckSteps : kFrictionalCheckSteps);
+          scheme, recheck ? kFrictionalRecheckSteps : kFrictionalCheckSteps, frictional_state);
       if (check.frictional_amplified() && !recheck) {
+        check.frictional_stable_corrections = StabilityCheck::kNoneStable;
         for (int corrections = scheme.corrections + 1; corrections <= 8; ++corrections) {
           scheme.corrections = corrections;
           if (linearised.growth_per_step(scheme, kFrictionalCheckSteps) <= kFrictionalAmplified) {
@@ -195,8 +197,8 @@ template RunStats run_shear<2>(Packing<2>, const ShearRun&, const RunDuties<2>&,
 template RunStats run_shear<3>(Packing<3>, const ShearRun&, const RunDuties<3>&,
                                const std::atomic<int>*, const Restore<3>&);
 template StabilityCheck check_stability<2>(Simulation<2>&, const ShearRun&, Step,
-                                           std::vector<double>*, bool);
+                                           std::vector<double>*, bool, std::vector<double>*);
 template StabilityCheck check_stability<3>(Simulation<3>&, const ShearRun&, Step,
-                                           std::vector<double>*, bool);
+                                           std::vector<double>*, bool, std::vector<double>*);
 
 }  // namespace granrheo::protocol

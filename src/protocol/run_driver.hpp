@@ -95,9 +95,12 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
 // `warm_start` (optional) carries the power iteration's vector from one check to the next; a
 // recheck (`recheck`) stops the iteration sooner (50 sweeps, 1e-3 relative change): any
 // Rayleigh quotient is a lower bound on the largest eigenvalue, and the warm start is already
-// close to the stiffest mode.
+// close to the stiffest mode. For a frictional law the linearised step is iterated too
+// (integrate/frictional_stability.hpp), 300 steps on a recheck; `frictional_state` (optional)
+// carries its state from one check to the next.
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start = nullptr, bool recheck = false);
+                               std::vector<double>* warm_start = nullptr, bool recheck = false,
+                               std::vector<double>* frictional_state = nullptr);
 
 }  // namespace granrheo::protocol

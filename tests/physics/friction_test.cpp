@@ -46,6 +46,7 @@ struct Friction {
   double kt = 2.0 / 7.0;
   double eta_t = 0.0;
   double mu = std::numeric_limits<double>::infinity();
+  bool hertz = false;  // Hertz-Mindlin (contact.law = "hertz-mindlin") instead of linear-friction
 };
 
 template <int D>
@@ -58,8 +59,11 @@ protocol::Simulation<D> spinning_pair(double approach, double spin, const Fricti
   auto particles = testing::grains_at<D>({a, b}, {kRadius, kRadius});
   particles.velocity[0][0] = 0.5 * approach;
   particles.velocity[0][1] = -0.5 * approach;
-  const contact::AnyLaw law = contact::LinearFriction{
-      contact::spring_dashpot(1.0, f.eta), contact::CoulombSpringDashpot{f.kt, f.eta_t, f.mu}};
+  const contact::CoulombSpringDashpot tangential{f.kt, f.eta_t, f.mu};
+  const contact::AnyLaw law =
+      f.hertz ? contact::AnyLaw(contact::HertzMindlin{contact::hertz(1.0, f.eta), tangential})
+              : contact::AnyLaw(
+                    contact::LinearFriction{contact::spring_dashpot(1.0, f.eta), tangential});
   protocol::Simulation<D> simulation(std::move(particles),
                                      LeesEdwards<D>::periodic(Box<D>::cube(10.0)), law, dt, 0.3, 1);
   // Spin about z: the last component in 3D, the only one in 2D.
@@ -126,14 +130,18 @@ Outcome collide(protocol::Simulation<D>& simulation) {
 }
 
 template <int D>
-void expect_sliding_impulse() {
-  const double v_n = 0.001, w = 0.005, mu = 0.05;
+void expect_sliding_impulse(bool hertz) {
+  // The spin measures the impulse through the lever arm R, not R - delta/2: a Hertzian contact
+  // overlaps more at the same speed (delta_max ~ v^(4/5), 4.4e-3 at v_n = 1e-3), so it
+  // approaches more slowly to keep delta / 2R below 1e-3 (delta_max = 9e-4 at 1.5e-4).
+  const double v_n = hertz ? 1.5e-4 : 0.001, w = 0.005, mu = 0.05;
   Friction f;
   f.mu = mu;
+  f.hertz = hertz;
   auto simulation = spinning_pair<D>(v_n, w, f, 0.01);
   const Outcome o = collide<D>(simulation);
   const double inverse_mass_t = 2.0 + 2.0 * kRadius * kRadius / inertia<D>();
-  std::cout << "[sliding] D=" << D << " J_n=" << o.normal_impulse
+  std::cout << "[sliding] D=" << D << (hertz ? " hertz-mindlin" : "") << " J_n=" << o.normal_impulse
             << " J_t/(mu J_n)=" << o.tangential_impulse / (mu * o.normal_impulse) << " slip "
             << o.slip_before << " -> " << o.slip_after << "\n";
   EXPECT_NEAR(o.normal_impulse, v_n, 1e-3 * v_n);  // elastic normal law: 2 m* v_n
@@ -144,9 +152,19 @@ void expect_sliding_impulse() {
 }
 
 TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseSpheres) {
-  expect_sliding_impulse<3>();
+  expect_sliding_impulse<3>(false);
 }
-TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseDisks) { expect_sliding_impulse<2>(); }
+TEST(Friction, SlidingTangentialImpulseIsMuTimesNormalImpulseDisks) {
+  expect_sliding_impulse<2>(false);
+}
+// The Coulomb limit does not depend on the normal law: with Hertz-Mindlin the same impulses (the
+// elastic Hertzian collision also gives J_n = 2 m* v_n).
+TEST(Friction, HertzMindlinSlidingImpulseIsMuTimesNormalImpulseSpheres) {
+  expect_sliding_impulse<3>(true);
+}
+TEST(Friction, HertzMindlinSlidingImpulseIsMuTimesNormalImpulseDisks) {
+  expect_sliding_impulse<2>(true);
+}
 
 template <int D>
 void expect_sticking_restitution(double eta_t) {
@@ -221,7 +239,7 @@ TEST(Friction, EnergyConservedToSecondOrderWithoutDashpots) {
 //    L = (m/2) r_ij x (v_i - v_j) + I (w_i + w_j), with r_ij through the image: to 1e-13,
 //    against L ~ 0.05.
 template <int D>
-void expect_momenta_conserved_through_image() {
+void expect_momenta_conserved_through_image(const contact::AnyLaw& law) {
   constexpr double side = 6.0, strain = 0.3;
   using Spin = std::array<double, Particles<D>::kSpinComponents>;
   Vec<D> a, b, r;
@@ -246,8 +264,6 @@ void expect_momenta_conserved_through_image() {
     particles.velocity[d][0] = v[d];
     particles.velocity[d][1] = -v[d];
   }
-  const contact::AnyLaw law =
-      contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
   LeesEdwards<D> boundary(
       Box<D>::cube(side), [](double) { return strain; }, [](double) { return 0.0; });
   protocol::Simulation<D> simulation(std::move(particles), std::move(boundary), law, 0.05, 0.3, 1);
@@ -287,7 +303,17 @@ void expect_momenta_conserved_through_image() {
   const Spin before = angular_momentum();
   Step contact_steps = 0;
   double largest_change = 0.0, largest_spin_change = 0.0;
-  for (Step n = 0; n < 400; ++n) {
+  // L about the centre of mass uses the minimum image of r_ij, continuous only while the pair
+  // is closer than half the box: the loop ends before the separating grains get that far.
+  const auto separation_length = [&] {
+    Vec<D> r;
+    for (int d = 0; d < D; ++d) r[d] = p.position[d][0] - p.position[d][1];
+    r = simulation.boundary.minimum_image(r);
+    double squared = 0.0;
+    for (int d = 0; d < D; ++d) squared += r[d] * r[d];
+    return std::sqrt(squared);
+  };
+  for (Step n = 0; n < 400 && separation_length() < 0.4 * side; ++n) {
     const StressSample sample = simulation.step_observed(n);
     if (sample.contact_number > 0.0) ++contact_steps;
     const Spin now = angular_momentum();
@@ -310,11 +336,22 @@ void expect_momenta_conserved_through_image() {
   EXPECT_LT(largest_change, 1e-13);
 }
 
+const contact::AnyLaw kLinearFriction =
+    contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+const contact::AnyLaw kHertzMindlin =
+    contact::HertzMindlin{contact::hertz(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+
 TEST(Friction, MomentaConservedThroughTiltedImageSpheres) {
-  expect_momenta_conserved_through_image<3>();
+  expect_momenta_conserved_through_image<3>(kLinearFriction);
 }
 TEST(Friction, MomentaConservedThroughTiltedImageDisks) {
-  expect_momenta_conserved_through_image<2>();
+  expect_momenta_conserved_through_image<2>(kLinearFriction);
+}
+TEST(Friction, HertzMindlinMomentaConservedThroughTiltedImageSpheres) {
+  expect_momenta_conserved_through_image<3>(kHertzMindlin);
+}
+TEST(Friction, HertzMindlinMomentaConservedThroughTiltedImageDisks) {
+  expect_momenta_conserved_through_image<2>(kHertzMindlin);
 }
 
 }  // namespace

@@ -267,6 +267,11 @@ TEST(Restart, FrictionalResumedRunIsBitIdentical2D) {
       contact::LinearFriction{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.5}});
 }
 
+TEST(Restart, HertzMindlinResumedRunIsBitIdentical3D) {
+  check_every_kind_of_interruption<3>(
+      contact::HertzMindlin{contact::hertz(1.0, 1.0), {2.0 / 7.0, 0.5, 0.5}});
+}
+
 // The other protocols: interruptions around the steps where the protocol changes its law (the
 // end of a step strain's ramp, the start of a sweep's next point) and a few irregular ones.
 template <int D>

@@ -140,6 +140,48 @@ TEST(Hertz, CollisionTimeAndLargestOverlapMatchHertz) {
   EXPECT_NEAR(-rate, v, 1e-6 * v);  // elastic: the speed comes back
 }
 
+// tangential.hpp: F_t = -w (kt xi + eta_t v_t) while |F_t| <= mu |F_n|, else cut to mu |F_n|
+// along itself with xi' = -(F_t / w + eta_t v_t) / kt; w = 1 for linear-friction and
+// sqrt(R* delta) for Hertz-Mindlin (LAMMPS's hertz/history), F_n the whole normal force.
+TEST(ContactLaws, TangentialForceOfBothFrictionalLaws) {
+  const double delta = 0.01, r_star = 0.5 * 0.4 / 0.9;
+  const ContactRecord c = at(delta, -0.3);
+  for (const bool hertzian : {false, true}) {
+    const CoulombSpringDashpot tangential{0.3, 0.2, 0.5};
+    const double w = hertzian ? std::sqrt(r_star * delta) : 1.0;
+    const SpringDashpot linear = spring_dashpot(1.0, 1.0);
+    const HertzDashpotContact hertz_law = hertz(1.0, 1.0);
+    const NormalForce normal = hertzian ? hertz_law.evaluate(c) : linear.evaluate(c);
+    TangentialRecord<3> t;
+    t.normal_force = normal.elastic + normal.dissipative;
+    t.velocity = {0.0, 0.02, 0.0};
+    // Sticking: the trial force is below the limit.
+    t.stretch = {0.0, 0.001, -0.002};
+    const TangentialForce<3> stick =
+        hertzian ? HertzMindlin{hertz_law, tangential}.evaluate_tangential<3>(c, t)
+                 : LinearFriction{linear, tangential}.evaluate_tangential<3>(c, t);
+    EXPECT_FALSE(stick.sliding);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_NEAR(stick.elastic[d], -w * 0.3 * t.stretch[d], 1e-16);
+      EXPECT_NEAR(stick.dissipative[d], -w * 0.2 * t.velocity[d], 1e-16);
+      EXPECT_EQ(stick.stretch[d], t.stretch[d]);
+    }
+    // Sliding: a stretch far beyond the limit.
+    t.stretch = {0.0, 1.0, -2.0};
+    const TangentialForce<3> slide =
+        hertzian ? HertzMindlin{hertz_law, tangential}.evaluate_tangential<3>(c, t)
+                 : LinearFriction{linear, tangential}.evaluate_tangential<3>(c, t);
+    EXPECT_TRUE(slide.sliding);
+    double magnitude = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double total = slide.elastic[d] + slide.dissipative[d];
+      magnitude += total * total;
+      EXPECT_NEAR(slide.stretch[d], -(slide.elastic[d] / w) / 0.3, 1e-12);
+    }
+    EXPECT_NEAR(std::sqrt(magnitude), 0.5 * std::abs(t.normal_force), 1e-15);
+  }
+}
+
 TEST(ContactLaws, NamesMakeTheirLaws) {
   for (const char* name : kContactLawNames) EXPECT_EQ(law_name(make_law(name, {})), name);
   EXPECT_TRUE(std::holds_alternative<SpringDashpot>(make_law("linear", {})));

@@ -580,15 +580,14 @@ TEST(OptimisedKernel, AtRestPathHasTheSameBits3D) { expect_at_rest_same_bits<3>(
 // -gamma_dot v*_y e_x), angular accelerations (torque / (c m R^2)) and kept stretches against
 // the reference's, from the engine's history before the step keyed by ids. Tolerances as above:
 // 1e-12 of the largest pair force for forces and torques, and of the largest stretch.
-template <int D>
-void expect_frictional_step_matches_reference() {
+template <int D, class Law>
+void expect_frictional_step_matches_reference(const Law& law) {
   protocol::PackingSpec spec = testing::paper_mix(400, D == 3 ? 0.67 : 0.87, 11);
   spec.fire.force_tolerance = 1e-6;
   spec.fire.max_iterations = 20000;
   protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
   testing::randomize_velocities(packing.particles, 0.02, 5);
   const double rate = 0.05, dt = 0.1;
-  const contact::LinearFriction law{contact::spring_dashpot(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
   const auto make_boundary = [&] {
     return LeesEdwards<D>(
         packing.box, [rate](double t) { return 0.3 + rate * t; }, [rate](double) { return rate; });
@@ -603,7 +602,7 @@ void expect_frictional_step_matches_reference() {
   constexpr Step kWarmup = 40;
   for (Step n = 0; n < kWarmup; ++n) simulation.step(n);
   ASSERT_GT(simulation.list.builds(), 1);
-  using Integrator = SllodLeapfrog<D, contact::LinearFriction>;
+  using Integrator = SllodLeapfrog<D, Law>;
   const auto& history = std::get<Integrator>(simulation.integrator).history();
 
   // The state before step kWarmup, and the history by ids.
@@ -698,11 +697,22 @@ void expect_frictional_step_matches_reference() {
             << "\n";
 }
 
+const contact::LinearFriction kLinearFriction{contact::spring_dashpot(1.0, 1.0),
+                                              {2.0 / 7.0, 0.5, 0.3}};
+// Hertz-Mindlin: every force and the tangential spring and dashpot scale with sqrt(R* delta).
+const contact::HertzMindlin kHertzMindlin{contact::hertz(1.0, 1.0), {2.0 / 7.0, 0.5, 0.3}};
+
 TEST(OptimisedKernel, FrictionalStepMatchesReference2D) {
-  expect_frictional_step_matches_reference<2>();
+  expect_frictional_step_matches_reference<2>(kLinearFriction);
 }
 TEST(OptimisedKernel, FrictionalStepMatchesReference3D) {
-  expect_frictional_step_matches_reference<3>();
+  expect_frictional_step_matches_reference<3>(kLinearFriction);
+}
+TEST(OptimisedKernel, HertzMindlinStepMatchesReference2D) {
+  expect_frictional_step_matches_reference<2>(kHertzMindlin);
+}
+TEST(OptimisedKernel, HertzMindlinStepMatchesReference3D) {
+  expect_frictional_step_matches_reference<3>(kHertzMindlin);
 }
 
 }  // namespace
