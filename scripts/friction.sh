@@ -11,13 +11,15 @@
 # Then scripts/friction_tables.py prints the tables of docs/friction.md. Each run resumes if
 # stopped (a run directory with a checkpoint); each run's time is printed as it ends.
 #
-# Environment: FRICTION_DIR (runs/friction), FRICTION_MEASURED_CYCLES (3), GRANRHEO_BIN
+# Environment: FRICTION_DIR (runs/friction), FRICTION_MEASURED_CYCLES (3), FRICTION_PARTS
+# ("dt fig2": which of the two to run, e.g. one per core), GRANRHEO_BIN
 # (build/release/src/cli/granrheo).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${GRANRHEO_BIN:-build/release/src/cli/granrheo}
 out=${FRICTION_DIR:-runs/friction}
 measured=${FRICTION_MEASURED_CYCLES:-3}
+parts=${FRICTION_PARTS:-dt fig2}
 mkdir -p "$out"
 seconds_since() { awk -v now="$(date +%s%N)" -v then="$1" 'BEGIN { printf "%.1f", (now - then) / 1e9 }'; }
 start=$(date +%s%N)
@@ -38,12 +40,14 @@ run() {
   echo "  $dir: $(seconds_since "$run_start") s"
 }
 for case in "0.2 1" "0.2 2" "0.2 3" "0.1 1" "0.1 2" "0.05 2" "0.025 2"; do
+  [[ " $parts " == *" dt "* ]] || break
   read -r dt corrections <<< "$case"
   run "$out/dt/dt$dt-c$corrections" --set contact.law=linear-friction --set integrator.dt="$dt" \
     --set integrator.velocity_corrections="$corrections" --set shear.omega=0.01 \
     --set shear.cycles=1.25 --set shear.transient_cycles=0.25
 done
 for omega in 1e-1 1e-2 1e-3; do
+  [[ " $parts " == *" fig2 "* ]] || break
   cycles=(--set shear.omega="$omega" --set shear.cycles=$((measured + 1))
     --set shear.transient_cycles=1)
   run "$out/fig2/mu0/omega$omega" "${cycles[@]}"

@@ -46,11 +46,6 @@
 
 namespace granrheo {
 
-// The steps of a frictional check and of a recheck during the run (the header says what they
-// resolve).
-inline constexpr int kFrictionalCheckSteps = 1000;
-inline constexpr int kFrictionalRecheckSteps = 300;
-
 // One linearised contact of the frictional check.
 template <int D>
 struct LinearisedContact {

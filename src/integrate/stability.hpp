@@ -46,6 +46,10 @@ namespace granrheo {
 // The frictional check's threshold: a mode counts as amplified when the linearised step's norm
 // grows faster than this per step (integrate/frictional_stability.hpp says why).
 inline constexpr double kFrictionalAmplified = 1.0 + 1e-3;
+// The steps of a frictional check before the first step and of a recheck during the run
+// (integrate/frictional_stability.hpp says what they resolve).
+inline constexpr int kFrictionalCheckSteps = 1000;
+inline constexpr int kFrictionalRecheckSteps = 300;
 
 // One step of the scheme with `corrections` velocity corrections for the mode
 // x'' = -omega^2 x - c x', in units of the step: spring = (omega dt)^2, damping = c dt. Acts on

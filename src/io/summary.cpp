@@ -23,8 +23,14 @@ nlohmann::json stability_json(const StabilityCheck& check, Step step) {
                         {"damping_dt_limit", check.damping_dt_limit},
                         {"damping_dt_limit_one_correction", check.damping_dt_limit_one_correction},
                         {"largest_stable_dt_estimate", check.largest_stable_dt}};
-  // Only a frictional law's check has these, so a frictionless summary keeps its bytes.
+  // Only a frictional law's check has these, so a frictionless summary keeps its bytes. Its
+  // verdict is the linearised step's; the scalar limits assume the plain fixed point, which
+  // its relaxed corrections are not, so they are left out.
   if (check.frictional) {
+    for (const char* key : {"eigenvalue_limit", "damping_dt_limit",
+                            "damping_dt_limit_one_correction", "largest_stable_dt_estimate"}) {
+      out.erase(key);
+    }
     out["frictional_growth_per_step"] = check.frictional_growth;
     out["frictional_stable_corrections"] = check.frictional_stable_corrections;
   }

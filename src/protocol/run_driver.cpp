@@ -90,13 +90,14 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
       FrictionalScheme scheme{run.dt, law.mode_scale(), law.tangential_mode_scale(),
                               static_cast<int>(run.velocity_corrections)};
       check.frictional = true;
-      check.frictional_growth = linearised.growth_per_step(
-          scheme, recheck ? kFrictionalRecheckSteps : kFrictionalCheckSteps, frictional_state);
+      const int steps = recheck ? std::min(kFrictionalRecheckSteps, run.frictional_check_steps)
+                                : run.frictional_check_steps;
+      check.frictional_growth = linearised.growth_per_step(scheme, steps, frictional_state);
       if (check.frictional_amplified() && !recheck) {
         check.frictional_stable_corrections = StabilityCheck::kNoneStable;
         for (int corrections = scheme.corrections + 1; corrections <= 8; ++corrections) {
           scheme.corrections = corrections;
-          if (linearised.growth_per_step(scheme, kFrictionalCheckSteps) <= kFrictionalAmplified) {
+          if (linearised.growth_per_step(scheme, steps) <= kFrictionalAmplified) {
             check.frictional_stable_corrections = corrections;
             break;
           }

@@ -34,6 +34,10 @@ struct ShearRun {
   // every this many neighbor-list rebuilds (the contact network rearranges under large strain); 0:
   // only before the first step.
   std::int64_t stability_recheck_builds = 128;
+  // The steps of a frictional law's stability check (integrate/frictional_stability.hpp) before
+  // the first step; a recheck takes at most kFrictionalRecheckSteps. Fewer resolve less: tests
+  // that resume at every step take a few.
+  int frictional_check_steps = kFrictionalCheckSteps;
 };
 
 // Number of steps of the whole protocol (the last partial step is completed).

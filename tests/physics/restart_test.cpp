@@ -105,6 +105,8 @@ class RestartTest {
     packing_ = protocol::prepare_packing<D>(spec);
     run_.strain = std::move(strain);  // default: period 31.4, 157 steps of dt = 0.2
     run_.law = law;
+    // The frictional check runs at every resume; a few steps of it touch the same state.
+    run_.frictional_check_steps = 20;
     run_.output_every = 3;
   }
 
