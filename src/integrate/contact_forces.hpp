@@ -515,10 +515,13 @@ class ContactSet {
       if constexpr (Observe) {
         add_stress_terms(law, f, record, unit, row_sums);
         // r_x F_t,y: the tangential force's share of the shear virial (F_t is normal to r, so
-        // it adds nothing to the trace); its spring's energy and the power it dissipates: the
-        // dashpot's, and for a sliding contact the slider's, the spring energy the cut of the
-        // stretch takes away in this step, (E(xi) - E(xi')) / dt (a sticking spring stores
-        // the power it receives).
+        // it adds nothing to the trace); its spring's energy and the power it dissipates. The
+        // grains lose -F_t . v_t; a sticking spring stores -F_el . v_t of it, the dashpot takes
+        // the rest. A sliding contact's spring was stretched by s = v_t dt to xi, gaining
+        // E(xi) - E(xi - s) = -F_el(xi) . s - (1/2) w kt |s|^2, while the grains felt
+        // F_el(xi') + F_dis, and the cut to xi' took E(xi) - E(xi') out of it: per unit time
+        // the step dissipates -F_t . v_t + F_el(xi) . v_t + (1/2) w kt |v_t|^2 dt
+        // + (E(xi) - E(xi')) / dt, the grains' loss less the spring's gain.
         const double r_x = distance * unit[0];
         row_sums.elastic_xy += r_x * ft.elastic[1];
         row_sums.dissipative_xy += r_x * ft.dissipative[1];
@@ -527,8 +530,15 @@ class ContactSet {
         double power = 0.0;
         for (int d = 0; d < D; ++d) power -= ft.dissipative[d] * tangential_velocity[d];
         if (ft.sliding) {
-          power += (law.template tangential_energy<D>(record, tangential.stretch) - spring_energy) /
-                   friction.dt;
+          const double stiffness = Law::mode_weight(record) * law.tangential_mode_scale().stiffness;
+          double speed_squared = 0.0;
+          for (int d = 0; d < D; ++d) {
+            power -= (stiffness * tangential.stretch[d] + ft.elastic[d]) * tangential_velocity[d];
+            speed_squared += tangential_velocity[d] * tangential_velocity[d];
+          }
+          power += 0.5 * stiffness * speed_squared * friction.dt +
+                   (law.template tangential_energy<D>(record, tangential.stretch) - spring_energy) /
+                       friction.dt;
         }
         row_sums.dissipation += power;
         row_sums.sliding += ft.sliding ? 1 : 0;

@@ -229,6 +229,62 @@ TEST(Friction, EnergyConservedToSecondOrderWithoutDashpots) {
   EXPECT_LT(coarse / fine, 5.0);
 }
 
+// 5. The dissipation the engine reports (the D column) accounts for the energy a collision
+//    loses. Without a boundary doing work, sum_n D_n dt = E_0 - E_end over the collision, with
+//    E the kinetic energy (translation and rotation) plus both springs' energy, except for the
+//    energy E_open that the tangential spring still holds when the contact opens, which
+//    leaves E with the contact and is not in D (docs/friction.md): E_0 - E_end = sum D dt +
+//    E_open. With LAMMPS's stretch after a slide, xi' = -(F_t / w + eta_t v_t) / kt, a contact
+//    sliding fast with a tangential dashpot (here |eta_t v_t| = 70 mu |F_n|) keeps its
+//    dashpot's force in the spring, and E_open is 24 times the collision's loss; without the
+//    tangential dashpot it is 1e-5 of it. The leapfrog's energy error is O(dt^2) of the
+//    contact's energy, and the dashpots' power is fed the corrected prediction v*_n, not v_n:
+//    at dt = t_c / 1000 the balance closes to 2e-3 of the larger of the loss and E_open,
+//    sticking and sliding, with and without dashpots.
+template <int D>
+double dissipation_balance(double dt, bool sliding, double eta = 1.0, double eta_t = 0.5) {
+  Friction f;
+  f.eta = eta;
+  f.eta_t = eta_t;
+  f.mu = sliding ? 0.05 : std::numeric_limits<double>::infinity();
+  auto simulation = spinning_pair<D>(0.01, sliding ? 0.05 : 0.002, f, dt);
+  double initial = 0.0, dissipated = 0.0, last = 0.0, held = 0.0;
+  bool touched = false;
+  for (Step n = 0; n < 1000000; ++n) {
+    const StressSample s = simulation.step_observed(n);
+    const double energy = s.kinetic_energy + s.elastic_energy;
+    if (n == 0) initial = energy;
+    last = energy;
+    if (s.contact_number > 0.0) {
+      touched = true;
+      held = s.elastic_energy;
+      dissipated += s.dissipation_rate * dt;
+    } else if (touched) {
+      break;
+    }
+  }
+  // At the last step in contact the normal spring's energy is ~1e-9 of E_0: E_el is the
+  // tangential spring's.
+  const double lost = initial - last;
+  std::cout << "[dissipation] D=" << D << (sliding ? " sliding" : " sticking") << " dt=" << dt
+            << " eta=" << eta << " eta_t=" << eta_t << ": lost " << lost << " of " << initial
+            << ", sum D dt " << dissipated << ", E_open " << held << ", relative gap "
+            << (dissipated + held - lost) / std::max(lost, held) << "\n";
+  return (dissipated + held - lost) / std::max(lost, held);
+}
+
+TEST(Friction, DissipationAccountsForTheEnergyLost) {
+  const double t_c = M_PI;  // the linear normal law's contact time at k = eta = m = 1
+  for (const bool sliding : {true, false}) {
+    EXPECT_LT(std::abs(dissipation_balance<3>(t_c / 1000.0, sliding)), 2e-3) << sliding;
+  }
+  EXPECT_LT(std::abs(dissipation_balance<2>(t_c / 1000.0, true)), 2e-3);
+  for (const auto& [eta, eta_t] : {std::pair{0.0, 0.0}, std::pair{1.0, 0.0}, std::pair{0.0, 0.5}}) {
+    EXPECT_LT(std::abs(dissipation_balance<3>(t_c / 1000.0, true, eta, eta_t)), 2e-3)
+        << eta << " " << eta_t;
+  }
+}
+
 // 4. Linear and angular momentum through a tilted Lees-Edwards image (gamma = 0.3, at rest), in
 //    an oblique collision with spins in every direction, dashpots and a slider (eta = 1,
 //    eta_t = 1/2, mu = 0.3). The forces of a pair are opposite, so the total momentum stays
