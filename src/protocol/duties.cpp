@@ -97,8 +97,8 @@ void StabilityWatch<D>::at_boundary(RunContext<D>& context, Step n) {
 template <int D>
 void StabilityWatch<D>::check(RunContext<D>& context, Step n, bool recheck) {
   const auto started = std::chrono::steady_clock::now();
-  const StabilityCheck result = check_stability(context.simulation, context.run, n, &warm_start_,
-                                                recheck, &frictional_state_);
+  const StabilityCheck result =
+      check_stability(context.simulation, context.run, n, &warm_start_, recheck);
   RunStats& stats = context.stats;
   stats.stability_time_s +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -99,7 +99,6 @@ class StabilityWatch final : public RunDuty<D> {
   bool checked_ = false;
   std::int64_t builds_at_last_check_ = 0;
   std::vector<double> warm_start_;
-  std::vector<double> frictional_state_;
 };
 
 template <int D>

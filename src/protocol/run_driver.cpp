@@ -48,8 +48,7 @@ OutputRow protocol_row(const StrainProtocol& strain, Step n, double dt) {
 
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start, bool recheck,
-                               std::vector<double>* frictional_state) {
+                               std::vector<double>* warm_start, bool recheck) {
   const Particles<D>& particles = simulation.particles;
   // The step sets the time and the image shifts again before it uses them.
   simulation.boundary.set_time(time_at(n, run.dt));
@@ -90,9 +89,12 @@ StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, S
       FrictionalScheme scheme{run.dt, law.mode_scale(), law.tangential_mode_scale(),
                               static_cast<int>(run.velocity_corrections)};
       check.frictional = true;
-      const int steps = recheck ? std::min(kFrictionalRecheckSteps, run.frictional_check_steps)
-                                : run.frictional_check_steps;
-      check.frictional_growth = linearised.growth_per_step(scheme, steps, frictional_state);
+      // From rest at every check: a state kept from the last one would sit on other grains
+      // (the list's builds reorder them) and on a network that has changed.
+      const int steps =
+          std::max(4, recheck ? std::min(kFrictionalRecheckSteps, run.frictional_check_steps)
+                              : run.frictional_check_steps);
+      check.frictional_growth = linearised.growth_per_step(scheme, steps);
       if (check.frictional_amplified() && !recheck) {
         check.frictional_stable_corrections = StabilityCheck::kNoneStable;
         for (int corrections = scheme.corrections + 1; corrections <= 8; ++corrections) {
@@ -198,8 +200,8 @@ template RunStats run_shear<2>(Packing<2>, const ShearRun&, const RunDuties<2>&,
 template RunStats run_shear<3>(Packing<3>, const ShearRun&, const RunDuties<3>&,
                                const std::atomic<int>*, const Restore<3>&);
 template StabilityCheck check_stability<2>(Simulation<2>&, const ShearRun&, Step,
-                                           std::vector<double>*, bool, std::vector<double>*);
+                                           std::vector<double>*, bool);
 template StabilityCheck check_stability<3>(Simulation<3>&, const ShearRun&, Step,
-                                           std::vector<double>*, bool, std::vector<double>*);
+                                           std::vector<double>*, bool);
 
 }  // namespace granrheo::protocol

@@ -96,11 +96,9 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
 // recheck (`recheck`) stops the iteration sooner (50 sweeps, 1e-3 relative change): any
 // Rayleigh quotient is a lower bound on the largest eigenvalue, and the warm start is already
 // close to the stiffest mode. For a frictional law the linearised step is iterated too
-// (integrate/frictional_stability.hpp), 300 steps on a recheck; `frictional_state` (optional)
-// carries its state from one check to the next.
+// (integrate/frictional_stability.hpp), from rest each time, 300 steps on a recheck.
 template <int D>
 StabilityCheck check_stability(Simulation<D>& simulation, const ShearRun& run, Step n,
-                               std::vector<double>* warm_start = nullptr, bool recheck = false,
-                               std::vector<double>* frictional_state = nullptr);
+                               std::vector<double>* warm_start = nullptr, bool recheck = false);
 
 }  // namespace granrheo::protocol
