@@ -33,7 +33,8 @@ def mean_sliding(run_dir):
 def readings(run_dir):
     s = summary(run_dir)
     ensemble = s["analysis"]["ensemble"]
-    stability = s.get("stability_worst", s.get("stability", {}))
+    # The check before the first step (the rechecks during the run are shorter).
+    stability = s.get("stability", {})
     if isinstance(stability, list):
         stability = stability[0] if stability else {}
     return {
