@@ -18,10 +18,10 @@
 // the explicit corrections beyond their limit. The geometric stiffness and the SLLOD coupling
 // are left out, as in stability.hpp.
 //
-// The map is iterated from a fixed pseudo-random displacement at rest (U = B = 0), rescaled
-// every step to unit energy m U^2 + dt^2 x K x (kinetic, at the half step, and elastic); the
-// mean growth of the square root of that energy per step over the last quarter of the steps
-// estimates the spectral radius of the map. An energy, not a plain norm: the leapfrog keeps an
+// The map is iterated from a fixed pseudo-random displacement at rest (U = B = 0) and rescaled
+// every step; the mean growth per step of the square root of its energy m U^2 + dt^2 x K x
+// (kinetic, at the half step, and elastic) over the last quarter of the steps estimates the
+// spectral radius of the map. An energy, not a plain norm: the leapfrog keeps an
 // undamped mode's energy to O(omega dt) while its coordinates swing from x to v and back, so a
 // slow, barely damped mode does not read as growing within the window. The free modes (the
 // packing's translation, grains without contacts, a grain spinning about its only contact's
@@ -144,22 +144,26 @@ class LinearisedFrictionalStep {
       for (int s = 0; s < S; ++s) unit_mass[t + i * S + s] = inertia_[i];
     }
     const int measured_from = steps - steps / 4;
-    double log_growth = 0.0;
+    double log_growth = 0.0, carried = 0.0;  // carried: the energy after the last rescale
     int measured = 0;
     for (int step = 0; step < steps; ++step) {
       for (std::size_t k = 0; k < size; ++k) p[k] = u[k] + 0.5 * b[k];
       accelerations(scheme, x, p, a, &elastic);
-      double energy = 0.0;
+      double energy = 0.0, displacement = 0.0;
       for (std::size_t k = 0; k < size; ++k) {
         energy += unit_mass[k] * (u[k] * u[k] - x[k] * elastic[k]);
+        displacement += unit_mass[k] * x[k] * x[k];
       }
-      if (!(energy > 0.0)) return std::isfinite(energy) ? 0.0 : INFINITY;
-      // The state was scaled to energy 1 at the last step: this is the step's growth.
+      if (!std::isfinite(energy)) return INFINITY;
+      if (!(energy > 0.0)) return 0.0;  // every mode with energy has died out
       if (step > 0 && step >= measured_from) {
-        log_growth += 0.5 * std::log(energy);
+        log_growth += 0.5 * std::log(energy / carried);
         ++measured;
       }
-      const double scale = 1.0 / std::sqrt(energy);
+      // Rescaled by the energy and the displacement together: the free coordinates, which the
+      // energy does not see, stay bounded while the other modes decay.
+      const double scale = 1.0 / std::sqrt(energy + displacement);
+      carried = energy * scale * scale;
       for (std::size_t k = 0; k < size; ++k) {
         x[k] *= scale;
         u[k] *= scale;

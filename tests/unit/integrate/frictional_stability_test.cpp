@@ -114,14 +114,16 @@ TEST(FrictionalStability, TangentialModeHasTheLeapfrogLimit3D) {
 // end where 4000 steps from the start end (the same bits).
 TEST(FrictionalStability, StateContinuesTheIteration) {
   const auto linearised = pair<3>(tilted_normal<3>());
-  const FrictionalScheme scheme{0.3, {1.0, 1.0}, {2.0 / 7.0, 0.5}, 1};
+  // Lightly damped, so that the modes with energy outlive the 4000 steps.
+  const FrictionalScheme scheme{0.05, {1.0, 0.01}, {2.0 / 7.0, 0.005}, 1};
   std::vector<double> state;
   linearised.growth_per_step(scheme, 2000, &state);
   const double continued = linearised.growth_per_step(scheme, 2000, &state);
   std::vector<double> whole;
   linearised.growth_per_step(scheme, 4000, &whole);
   EXPECT_EQ(state, whole);
-  EXPECT_GT(continued, 0.0);
+  EXPECT_GT(continued, 0.99);
+  EXPECT_LE(continued, kFrictionalAmplified);
 }
 
 }  // namespace
