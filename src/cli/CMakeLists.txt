@@ -1,5 +1,5 @@
 add_library(granrheo_cli STATIC setup.cpp run_command.cpp model_command.cpp fit_command.cpp
-                                plot_command.cpp export_command.cpp prepare_command.cpp
+                                plot_command.cpp export_command.cpp prepare_command.cpp compress_command.cpp
                                 signals.cpp child_process.cpp sweep_command.cpp mpi_farm.cpp)
 add_library(granrheo::cli ALIAS granrheo_cli)
 target_link_libraries(granrheo_cli PUBLIC granrheo::io granrheo::protocol granrheo::sweep PRIVATE fmt::fmt OpenMP::OpenMP_CXX)

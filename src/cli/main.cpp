@@ -5,6 +5,7 @@
 #include <exception>
 #include <string>
 
+#include "cli/compress_command.hpp"
 #include "cli/export_command.hpp"
 #include "cli/fit_command.hpp"
 #include "cli/model_command.hpp"
@@ -173,6 +174,36 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   prepare_app->add_flag("--quiet", prepare.quiet, "No message on stderr");
 
+  granrheo::cli::CompressOptions compress;
+  CLI::App* compress_app = app.add_subcommand(
+      "compress",
+      "Jam a packing by compression with the contact law, friction included, up to a small "
+      "pressure (docs/friction.md): DIR/compression.csv and DIR/summary.json");
+  compress_app->add_option("config", compress.config_path,
+                           "TOML config; without it, the built-in default");
+  compress_app
+      ->add_option("--set", compress.overrides, "Override a key: section.key=value (repeatable)")
+      ->allow_extra_args(false);
+  compress_app->add_option("--out", compress.output, "Run directory")->required();
+  compress_app->add_option("--start-phi", compress.start_phi,
+                           "Packing fraction of the grains FIRE places at rest (default 0.5)");
+  compress_app->add_option("--rate", compress.compression.rate,
+                           "Compression rate d phi / dt (default 1e-5)");
+  compress_app->add_option("--drag", compress.compression.drag,
+                           "Background drag rate on velocities and spins (default 0.1)");
+  compress_app->add_option("--pressure", compress.compression.target_pressure,
+                           "Target pressure at which the packing is jammed (default 1e-4)");
+  compress_app->add_option("--kinetic-tolerance", compress.compression.kinetic_tolerance,
+                           "Relaxed when E_kin per grain is below this (default 1e-14)");
+  compress_app->add_option("--observe-every", compress.compression.observe_every,
+                           "Steps between rows and decisions (default 50)");
+  compress_app->add_option("--max-steps", compress.compression.max_steps,
+                           "Give up after this many steps (default 5e7)");
+  compress_app->add_option("--threads", compress.threads, "OpenMP threads")
+      ->check(CLI::Range(1, 4096));
+  compress_app->add_flag("--overwrite", compress.overwrite, "Replace an earlier compression");
+  compress_app->add_flag("--quiet", compress.quiet, "No message on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -195,6 +226,7 @@ int main(int argc, char** argv) {
     if (collect_app->parsed()) return granrheo::cli::collect_command(collect);
     if (export_app->parsed()) return granrheo::cli::export_lammps_command(export_lammps);
     if (prepare_app->parsed()) return granrheo::cli::prepare_command(prepare);
+    if (compress_app->parsed()) return granrheo::cli::compress_command(compress);
   } catch (const granrheo::io::ConfigError& error) {
     std::fprintf(stderr, "granrheo: error: %s\n", one_line(error.what()).c_str());
     return 2;

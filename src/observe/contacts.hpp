@@ -1,9 +1,9 @@
 // Contact network statistics: mean contact number without rattlers.
 //
-// A rattler is a grain with fewer than d + 1 contacts: it cannot be in mechanical equilibrium
-// under repulsive normal forces, so it carries no stress. Removing one can turn a neighbor into
-// a rattler, so removal is repeated until no grain changes. Z of the remaining (non-rattler)
-// grains is what is compared with the isostatic value 2d.
+// A rattler is a grain with fewer contacts than stable_contacts (below): d + 1 without friction,
+// 2 with it; it cannot be in mechanical equilibrium, so it carries no stress. Removing one can turn
+// a neighbor into a rattler, so removal is repeated until no grain changes. Z of the remaining
+// (non-rattler) grains is what is compared with the isostatic value 2d.
 #pragma once
 
 #include <cstdint>
@@ -31,14 +31,25 @@ struct ContactScratch {
 
 // The contact set holds each contact once (i < j), in its lower grain's row, which gives every
 // grain its partners above; its partners below are gathered first (one pass counts them, a
-// second fills them in). Then every grain with fewer than d + 1 contacts is marked and queued;
+// second fills them in). Then every grain with fewer than `stable` contacts is marked and queued;
 // taking a rattler from the queue lowers its partners' counts (above from its row, below from
 // the gathered ones), which may mark and queue them in turn. This peels the network to its
-// (d+1)-core in time proportional to the contacts; the remaining counts are the contacts among
-// non-rattlers. Integer counts, so the result does not depend on any order.
+// k-core (k = stable) in time proportional to the contacts; the remaining counts are the contacts
+// among non-rattlers. Integer counts, so the result does not depend on any order. The fewest
+// contacts that hold a grain: d + 1 without friction (the forces are normal, and d of them span no
+// more than a plane through the centre); 2 with friction, since two contact forces along the chord
+// between the contact points balance both the forces and the torques (R n1 x F + R n2 x (-F) = 0
+// for F along n1 - n2) and lie in both friction cones when the chord is within atan(mu) of both
+// normals.
+template <int D>
+constexpr std::uint32_t stable_contacts(bool frictional) {
+  return frictional ? 2 : D + 1;
+}
+
 template <int D>
 ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact_set,
-                                ContactScratch& scratch) {
+                                ContactScratch& scratch,
+                                std::uint32_t stable = stable_contacts<D>(false)) {
   std::vector<std::uint32_t>& degree = scratch.degree;
   std::vector<std::uint32_t>& offsets = scratch.offsets;
   std::vector<std::uint32_t>& below = scratch.below;
@@ -67,16 +78,15 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
       });
   rattler.assign(grains, 0);
   queue.clear();
-  constexpr std::uint32_t kStable = D + 1;
   for (std::size_t i = 0; i < grains; ++i) {
-    if (degree[i] < kStable) {
+    if (degree[i] < stable) {
       rattler[i] = 1;
       queue.push_back(static_cast<std::uint32_t>(i));
     }
   }
   auto lose_partner = [&](std::uint32_t partner) {
     if (rattler[partner]) return;
-    if (--degree[partner] < kStable) {
+    if (--degree[partner] < stable) {
       rattler[partner] = 1;
       queue.push_back(partner);
     }

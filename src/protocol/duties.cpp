@@ -125,20 +125,24 @@ void ProgressReport<D>::finish(RunContext<D>& context, Step n) {
   sink_({n, context.first_step, context.steps, time_at(n, context.run.dt), context.elapsed_s()});
 }
 
-template <int D>
-void BlowUpGuard<D>::on_row(RunContext<D>& /*context*/, const OutputRow& row) {
-  if (!std::isfinite(row.stress.shear_stress) || !std::isfinite(row.stress.pressure)) {
+void check_blow_up(Step step, double t, const StressSample& stress) {
+  if (!std::isfinite(stress.shear_stress) || !std::isfinite(stress.pressure)) {
     throw SimulationError(fmt::format(
         "simulation blew up at step {} (t = {:.6g}): the stress is not finite; try a smaller "
         "integrator.dt",
-        row.step, row.t));
+        step, t));
   }
-  if (row.stress.max_overlap_ratio > 0.5) {
+  if (stress.max_overlap_ratio > 0.5) {
     throw SimulationError(fmt::format(
         "simulation blew up at step {} (t = {:.6g}): an overlap reached {:.2f} of a diameter "
         "(limit 0.5); try a smaller integrator.dt or shear rate",
-        row.step, row.t, row.stress.max_overlap_ratio));
+        step, t, stress.max_overlap_ratio));
   }
+}
+
+template <int D>
+void BlowUpGuard<D>::on_row(RunContext<D>& /*context*/, const OutputRow& row) {
+  check_blow_up(row.step, row.t, row.stress);
 }
 
 template class Checkpoints<2>;

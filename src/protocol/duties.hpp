@@ -117,6 +117,10 @@ class ProgressReport final : public RunDuty<D> {
   Sink sink_;
 };
 
+// The guard's rule, for every step loop (the shear runs' BlowUpGuard, the compression): throws
+// SimulationError on a non-finite stress or an overlap beyond half a diameter.
+void check_blow_up(Step step, double t, const StressSample& stress);
+
 template <int D>
 class BlowUpGuard final : public RunDuty<D> {
  public:

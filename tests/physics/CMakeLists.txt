@@ -1,6 +1,6 @@
 granrheo_add_test(test_physics physics
   SOURCES restitution_test.cpp hertz_test.cpp friction_test.cpp energy_test.cpp momentum_test.cpp lees_edwards_image_test.cpp
-    crystal_test.cpp stability_test.cpp energy_balance_test.cpp
+    crystal_test.cpp stability_test.cpp energy_balance_test.cpp compression_test.cpp
   LIBS granrheo::protocol)
 
 # FIRE on 1000-grain packings: a separate executable so that it can be run on its own.

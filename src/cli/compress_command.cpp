@@ -1,0 +1,249 @@
+#include "cli/compress_command.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "cli/setup.hpp"
+#include "cli/signals.hpp"
+#include "io/durable_file.hpp"
+#include "io/run_directory.hpp"
+#include "protocol/compression.hpp"
+#include "protocol/preparation.hpp"
+
+namespace granrheo::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// compression.csv's columns, the one list that makes its header and its rows.
+struct CompressionColumn {
+  std::string_view name;
+  bool integer;
+  double (*get)(const protocol::CompressionRow&, double grains);
+};
+
+constexpr std::array kCompressionColumns{
+    CompressionColumn{
+        "step", true,
+        [](const protocol::CompressionRow& r, double) { return static_cast<double>(r.step); }},
+    CompressionColumn{"t", false, [](const protocol::CompressionRow& r, double) { return r.t; }},
+    CompressionColumn{"phi", false,
+                      [](const protocol::CompressionRow& r, double) { return r.phi; }},
+    CompressionColumn{
+        "compressing", true,
+        [](const protocol::CompressionRow& r, double) { return r.compressing ? 1.0 : 0.0; }},
+    CompressionColumn{"P", false,
+                      [](const protocol::CompressionRow& r, double) { return r.stress.pressure; }},
+    CompressionColumn{"E_kin_per_grain", false,
+                      [](const protocol::CompressionRow& r, double grains) {
+                        return r.stress.kinetic_energy / grains;
+                      }},
+    CompressionColumn{"E_el_per_grain", false,
+                      [](const protocol::CompressionRow& r, double grains) {
+                        return r.stress.elastic_energy / grains;
+                      }},
+    CompressionColumn{
+        "Z", false,
+        [](const protocol::CompressionRow& r, double) { return r.stress.contact_number; }},
+    CompressionColumn{"Z_nr", false,
+                      [](const protocol::CompressionRow& r, double) {
+                        return r.network.contact_number_non_rattlers;
+                      }},
+    CompressionColumn{"rattlers", true,
+                      [](const protocol::CompressionRow& r, double) {
+                        return static_cast<double>(r.network.rattlers);
+                      }},
+    CompressionColumn{
+        "sliding", false,
+        [](const protocol::CompressionRow& r, double) { return r.stress.sliding_fraction; }},
+};
+
+std::string compression_header() {
+  std::string header;
+  for (const CompressionColumn& column : kCompressionColumns) {
+    if (!header.empty()) header += ',';
+    header += column.name;
+  }
+  return header + "\n";
+}
+
+std::string compression_line(const protocol::CompressionRow& row, double grains) {
+  std::string text;
+  for (const CompressionColumn& column : kCompressionColumns) {
+    if (!text.empty()) text += ',';
+    const double value = column.get(row, grains);
+    if (column.integer) {
+      fmt::format_to(std::back_inserter(text), "{}", static_cast<std::int64_t>(value));
+    } else {
+      fmt::format_to(std::back_inserter(text), "{:.17g}", value);
+    }
+  }
+  return text + "\n";
+}
+
+void validate_options(const CompressOptions& options, const io::Config& config) {
+  const protocol::CompressionOptions& c = options.compression;
+  if (!(options.start_phi > 0.0 && options.start_phi < 1.0)) {
+    throw io::ConfigError(
+        fmt::format("--start-phi: expected 0 < phi < 1, got {}", options.start_phi));
+  }
+  if (!(c.rate > 0.0 && std::isfinite(c.rate))) {
+    throw io::ConfigError(fmt::format("--rate: expected a rate > 0, got {}", c.rate));
+  }
+  if (!(c.drag >= 0.0 && std::isfinite(c.drag))) {
+    throw io::ConfigError(fmt::format("--drag: expected a drag >= 0, got {}", c.drag));
+  }
+  if (!(c.target_pressure > 0.0 && std::isfinite(c.target_pressure))) {
+    throw io::ConfigError(
+        fmt::format("--pressure: expected a pressure > 0, got {}", c.target_pressure));
+  }
+  if (!(c.kinetic_tolerance > 0.0 && std::isfinite(c.kinetic_tolerance))) {
+    throw io::ConfigError(
+        fmt::format("--kinetic-tolerance: expected a tolerance > 0, got {}", c.kinetic_tolerance));
+  }
+  if (c.observe_every < 1) {
+    throw io::ConfigError(
+        fmt::format("--observe-every: expected at least 1 step, got {}", c.observe_every));
+  }
+  if (c.max_steps < 1) {
+    throw io::ConfigError(fmt::format("--max-steps: expected at least 1, got {}", c.max_steps));
+  }
+  if (!config.system.packing.empty()) {
+    throw io::ConfigError("system.packing: compress prepares its own packing; leave it unset");
+  }
+  if (config.ensemble.samples != 1) {
+    throw io::ConfigError(
+        "ensemble.samples: compress jams one packing; run one compress per seed (system.seed)");
+  }
+}
+
+nlohmann::json state_json(const protocol::CompressionRow& row, double grains) {
+  return {{"step", row.step},
+          {"t", row.t},
+          {"phi", row.phi},
+          {"P", row.stress.pressure},
+          {"E_kin_per_grain", row.stress.kinetic_energy / grains},
+          {"Z", row.stress.contact_number},
+          {"Z_nr", row.network.contact_number_non_rattlers},
+          {"rattlers", row.network.rattlers},
+          {"sliding", row.stress.sliding_fraction}};
+}
+
+template <int D>
+protocol::CompressionResult compress_and_write(const io::Config& config,
+                                               const CompressOptions& options, const fs::path& dir,
+                                               nlohmann::json& summary) {
+  const protocol::PackingSpec spec = packing_spec(config);
+  const auto start = std::chrono::steady_clock::now();
+  protocol::Packing<D> packing = protocol::prepare_packing<D>(spec);
+  const double preparation_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary["preparation"] = {{"fire_converged", packing.relaxation.converged},
+                            {"fire_iterations", packing.relaxation.iterations},
+                            {"max_force", packing.relaxation.max_force},
+                            {"wall_time_s", preparation_s}};
+  const protocol::ShearRun run = shear_run(config);
+  protocol::Simulation<D> simulation(std::move(packing.particles),
+                                     LeesEdwards<D>::periodic(packing.box), run.law, run.dt,
+                                     run.skin, run.velocity_corrections);
+  const auto grains = static_cast<double>(simulation.particles.size());
+  io::AppendOnlyFile table((dir / "compression.csv").string());
+  table.append(compression_header());
+  const auto compression_start = std::chrono::steady_clock::now();
+  const protocol::CompressionResult result = protocol::compress_to_pressure<D>(
+      simulation, config.system.phi, options.compression,
+      [&](const protocol::CompressionRow& row) { table.append(compression_line(row, grains)); });
+  table.sync();
+  summary["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - compression_start).count();
+  summary["neighbor_builds"] = simulation.list.builds();
+  return result;
+}
+
+}  // namespace
+
+int compress_command(const CompressOptions& options) {
+  io::Config config;
+  try {
+    config = options.config_path ? io::load_config_file(*options.config_path) : io::Config{};
+    for (const std::string& assignment : options.overrides) {
+      io::apply_override(config, assignment);
+    }
+    // The grains start at start_phi: that is the packing the config describes.
+    config.system.phi = options.start_phi;
+    config.output.dir = options.output;
+    io::validate(config);
+    validate_options(options, config);
+    if (options.output.empty()) throw io::ConfigError("--out: a run directory is required");
+  } catch (const io::ConfigError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  }
+  if (!create_output_directory(options.output)) return 1;
+  const fs::path dir(options.output);
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  install_stop_handlers();
+  CompressOptions resolved = options;
+  resolved.compression.stop = &stop_signal();
+  try {
+    const io::DirectoryLock lock(dir);
+    for (const char* name : {"compression.csv", "summary.json", "config.toml"}) {
+      if (fs::exists(dir / name) && !options.overwrite) {
+        throw io::ConfigError(fmt::format(
+            "output.dir: '{}' holds {} of an earlier run; pass --overwrite to replace it",
+            dir.string(), name));
+      }
+    }
+    io::write_file_atomically((dir / "config.toml").string(), io::to_toml(config));
+    const protocol::CompressionOptions& c = resolved.compression;
+    nlohmann::json summary = {{"start_phi", options.start_phi},
+                              {"rate", c.rate},
+                              {"drag", c.drag},
+                              {"target_pressure", c.target_pressure},
+                              {"kinetic_tolerance", c.kinetic_tolerance},
+                              {"observe_every", c.observe_every},
+                              {"max_steps", c.max_steps}};
+    const protocol::CompressionResult result =
+        config.system.dimension == 2 ? compress_and_write<2>(config, resolved, dir, summary)
+                                     : compress_and_write<3>(config, resolved, dir, summary);
+    const auto grains = static_cast<double>(config.system.n);
+    summary["outcome"] = protocol::outcome_name(result.outcome);
+    summary["steps"] = result.steps;
+    summary["relaxations"] = result.relaxations;
+    summary["final"] = state_json(result.last, grains);
+    io::write_file_atomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+    if (!options.quiet) {
+      fmt::print(stderr,
+                 "granrheo: {} after {} steps ({} pauses, {:.1f} s): phi = {:.6f}, P = {:.3e}, "
+                 "Z = {:.3f}, Z_nr = {:.3f}, {} rattlers; wrote {}\n",
+                 protocol::outcome_name(result.outcome), result.steps, result.relaxations,
+                 summary["wall_time_s"].get<double>(), result.last.phi, result.last.stress.pressure,
+                 result.last.stress.contact_number, result.last.network.contact_number_non_rattlers,
+                 result.last.network.rattlers, dir.string());
+    }
+    switch (result.outcome) {
+      case protocol::CompressionOutcome::jammed:
+        return 0;
+      case protocol::CompressionOutcome::interrupted:
+        return stop_exit_code(stop_signal().load());
+      default:
+        return 1;
+    }
+  } catch (const io::ConfigError& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "granrheo: error: {}\n", error.what());
+    return 1;
+  }
+}
+
+}  // namespace granrheo::cli
