@@ -15,7 +15,7 @@ JOBS ?= $(shell nproc)
 RUN_DIR ?= runs/default
 
 .PHONY: deps build run test asan-test format-check bench paper fig2 protocols jamming validation \
-        rheology friction fuzz clean
+        rheology friction friction-jamming fuzz clean
 
 # Installs only what is missing, so a prepared machine makes no apt call.
 deps:
@@ -76,6 +76,11 @@ jamming: build
 friction: build
 	bash scripts/friction.sh
 	/usr/bin/python3 scripts/friction_tables.py runs/friction docs/figures/friction-fig2.png
+
+# Frictional jamming against mu (docs/friction.md): granrheo compress, 4 packings per mu.
+friction-jamming: build
+	bash scripts/friction_jamming.sh
+	/usr/bin/python3 scripts/friction_jamming.py runs/friction-jamming docs/figures/friction-jamming.png
 
 # Linear modulus, softening strain and flow-curve scaling across jamming (docs/rheology.md);
 # resumes.

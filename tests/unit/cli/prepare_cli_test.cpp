@@ -3,12 +3,17 @@
 // from its checkpoint as any run; a run from a LAMMPS data file of export-lammps shears; a bad
 // packing file (missing, corrupted, not fitting the config), or one with ensemble.samples > 1,
 // is refused with one line naming system.packing, exit code 2 and nothing written.
+// `granrheo compress` jams a small frictional packing, writes its table and summary, gives the
+// same bits on 1 and 2 threads, and refuses bad options with one line, exit code 2 and nothing
+// written.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "../../support/cli.hpp"
 
@@ -169,6 +174,88 @@ TEST(PrepareCli, SampleKIsTheEnsemblesSampleK) {
                 .exit_code,
             0);
   EXPECT_EQ(read_file(given / "timeseries.csv"), read_file(plain / "timeseries.csv"));
+}
+
+const std::string kCompress =
+    "compress --quiet --set system.dimension=2 --set system.n=300 --set "
+    "contact.law=linear-friction "
+    "--start-phi 0.7 --rate 1e-3 --pressure 1e-3";
+
+// The rows of a CSV file without its header, split into fields.
+std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::size_t begin = 0;
+    for (std::size_t comma; (comma = line.find(',', begin)) != std::string::npos;
+         begin = comma + 1) {
+      fields.push_back(line.substr(begin, comma - begin));
+    }
+    fields.push_back(line.substr(begin));
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+TEST(CompressCli, JamsAFrictionalPackingAndWritesItsTable) {
+  const fs::path out = scratch("compressed");
+  const CliResult made = granrheo_cli(kCompress + " --out " + out.string());
+  ASSERT_EQ(made.exit_code, 0) << made.stderr_text;
+  const nlohmann::json summary = nlohmann::json::parse(read_file(out / "summary.json"));
+  EXPECT_EQ(summary["outcome"], "jammed");
+  EXPECT_GE(summary["relaxations"].get<int>(), 1);
+  const nlohmann::json& final_state = summary["final"];
+  EXPECT_GE(final_state["P"].get<double>(), 0.5e-3);
+  EXPECT_LT(final_state["E_kin_per_grain"].get<double>(), 1e-14);
+  EXPECT_GT(final_state["phi"].get<double>(), 0.7);
+  EXPECT_NE(read_file(out / "config.toml").find("phi = 0.7\n"), std::string::npos);
+
+  // Header, and phi rising by rate dt observe_every = 1e-3 * 0.2 * 50 between rows while
+  // compressing, standing still while relaxing (a row's flag is the phase that led to it, decided
+  // at the row before); the summary's state is the last row's.
+  const std::string table = read_file(out / "compression.csv");
+  EXPECT_EQ(table.substr(0, table.find('\n')),
+            "step,t,phi,compressing,P,E_kin_per_grain,E_el_per_grain,Z,Z_nr,rattlers,sliding");
+  const auto rows = csv_rows(out / "compression.csv");
+  ASSERT_GE(rows.size(), 3u);
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double rise = std::stod(rows[k][2]) - std::stod(rows[k - 1][2]);
+    EXPECT_NEAR(rise, rows[k][3] == "1" ? 1e-2 : 0.0, 1e-12) << "row " << k;
+  }
+  EXPECT_EQ(std::stoll(rows.back()[0]), final_state["step"].get<long long>());
+  EXPECT_EQ(std::stod(rows.back()[2]), final_state["phi"].get<double>());
+
+  // The same bits on two threads.
+  const fs::path threaded = scratch("threaded");
+  ASSERT_EQ(granrheo_cli(kCompress + " --threads 2 --out " + threaded.string()).exit_code, 0);
+  EXPECT_EQ(read_file(threaded / "compression.csv"), table);
+
+  // A second compression into the same directory needs --overwrite.
+  const CliResult again = granrheo_cli(kCompress + " --out " + out.string());
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.stderr_text.find("--overwrite"), std::string::npos) << again.stderr_text;
+  EXPECT_EQ(read_file(out / "compression.csv"), table);
+}
+
+TEST(CompressCli, RefusesBadOptions) {
+  const fs::path out = scratch("refused");
+  for (const auto& [option, name] : std::vector<std::pair<std::string, std::string>>{
+           {"--rate 0", "--rate"},
+           {"--drag -1", "--drag"},
+           {"--pressure 0", "--pressure"},
+           {"--start-phi 1.2", "--start-phi"},
+           {"--set ensemble.samples=2", "ensemble.samples"},
+           {"--set contact.mu=-1", "contact.mu"}}) {
+    const CliResult refused = granrheo_cli(kCompress + " " + option + " --out " + out.string());
+    EXPECT_EQ(refused.exit_code, 2) << option;
+    EXPECT_NE(refused.stderr_text.find(name), std::string::npos) << refused.stderr_text;
+    EXPECT_EQ(refused.stderr_text.find('\n'), refused.stderr_text.size() - 1)
+        << refused.stderr_text;
+    EXPECT_FALSE(fs::exists(out)) << option;
+  }
 }
 
 }  // namespace
