@@ -1,7 +1,6 @@
 #include "cli/compress_command.hpp"
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <array>
 #include <chrono>
@@ -89,11 +88,18 @@ std::string compression_line(const protocol::CompressionRow& row, double grains)
   return text + "\n";
 }
 
-void validate_options(const CompressOptions& options, const io::Config& config) {
+// The options that do not need the config; checked first, so that a bad --start-phi is named
+// as such and not as the system.phi it becomes.
+void validate_options(const CompressOptions& options) {
   const protocol::CompressionOptions& c = options.compression;
   if (!(options.start_phi > 0.0 && options.start_phi < 1.0)) {
     throw io::ConfigError(
         fmt::format("--start-phi: expected 0 < phi < 1, got {}", options.start_phi));
+  }
+  if (!(c.max_phi > options.start_phi && c.max_phi <= 1.5)) {
+    throw io::ConfigError(fmt::format(
+        "--max-phi: expected a packing fraction above --start-phi ({}) and at most 1.5, got {}",
+        options.start_phi, c.max_phi));
   }
   if (!(c.rate > 0.0 && std::isfinite(c.rate))) {
     throw io::ConfigError(fmt::format("--rate: expected a rate > 0, got {}", c.rate));
@@ -116,6 +122,15 @@ void validate_options(const CompressOptions& options, const io::Config& config) 
   if (c.max_steps < 1) {
     throw io::ConfigError(fmt::format("--max-steps: expected at least 1, got {}", c.max_steps));
   }
+  for (const std::string& assignment : options.overrides) {
+    if (assignment.rfind("system.phi=", 0) == 0) {
+      throw io::ConfigError("system.phi: compress starts at --start-phi and ends where it jams");
+    }
+  }
+}
+
+// What compress needs of the config beyond io::validate.
+void validate_for_compression(const io::Config& config) {
   if (!config.system.packing.empty()) {
     throw io::ConfigError("system.packing: compress prepares its own packing; leave it unset");
   }
@@ -173,6 +188,7 @@ protocol::CompressionResult compress_and_write(const io::Config& config,
 int compress_command(const CompressOptions& options) {
   io::Config config;
   try {
+    validate_options(options);
     config = options.config_path ? io::load_config_file(*options.config_path) : io::Config{};
     for (const std::string& assignment : options.overrides) {
       io::apply_override(config, assignment);
@@ -181,7 +197,11 @@ int compress_command(const CompressOptions& options) {
     config.system.phi = options.start_phi;
     config.output.dir = options.output;
     io::validate(config);
-    validate_options(options, config);
+    validate_for_compression(config);
+    // The box is smallest at the largest phi the compression may reach.
+    io::Config densest = config;
+    densest.system.phi = options.compression.max_phi;
+    check_system_size(densest);
     if (options.output.empty()) throw io::ConfigError("--out: a run directory is required");
   } catch (const io::ConfigError& error) {
     fmt::print(stderr, "granrheo: error: {}\n", error.what());
@@ -189,7 +209,7 @@ int compress_command(const CompressOptions& options) {
   }
   if (!create_output_directory(options.output)) return 1;
   const fs::path dir(options.output);
-  if (options.threads > 0) omp_set_num_threads(options.threads);
+  set_threads(config, options.threads);
   install_stop_handlers();
   CompressOptions resolved = options;
   resolved.compression.stop = &stop_signal();
@@ -202,6 +222,8 @@ int compress_command(const CompressOptions& options) {
             dir.string(), name));
       }
     }
+    // An overwritten compression leaves nothing of the old one that could pass for its result.
+    for (const char* name : {"summary.json", "compression.csv"}) fs::remove(dir / name);
     io::write_file_atomically((dir / "config.toml").string(), io::to_toml(config));
     const protocol::CompressionOptions& c = resolved.compression;
     nlohmann::json summary = {{"start_phi", options.start_phi},
@@ -210,6 +232,7 @@ int compress_command(const CompressOptions& options) {
                               {"target_pressure", c.target_pressure},
                               {"kinetic_tolerance", c.kinetic_tolerance},
                               {"observe_every", c.observe_every},
+                              {"max_phi", c.max_phi},
                               {"max_steps", c.max_steps}};
     const protocol::CompressionResult result =
         config.system.dimension == 2 ? compress_and_write<2>(config, resolved, dir, summary)

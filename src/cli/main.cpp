@@ -197,6 +197,8 @@ int main(int argc, char** argv) {
                            "Relaxed when E_kin per grain is below this (default 1e-14)");
   compress_app->add_option("--observe-every", compress.compression.observe_every,
                            "Steps between rows and decisions (default 50)");
+  compress_app->add_option("--max-phi", compress.compression.max_phi,
+                           "Give up beyond this packing fraction (default 0.95)");
   compress_app->add_option("--max-steps", compress.compression.max_steps,
                            "Give up after this many steps (default 5e7)");
   compress_app->add_option("--threads", compress.threads, "OpenMP threads")

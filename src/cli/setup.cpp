@@ -1,10 +1,12 @@
 #include "cli/setup.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <system_error>
@@ -25,6 +27,47 @@ protocol::ShearRun shear_run(const io::Config& config) {
   run.checkpoint_every = config.output.checkpoint_every;
   run.checkpoint_interval_s = config.output.checkpoint_interval_s;
   return run;
+}
+
+// A single sample below this many grains runs on one thread unless told otherwise: below it a
+// second thread slowed whole runs, the step's barriers outweighing the work shared
+// (docs/performance.md, "Threads").
+constexpr std::int64_t kOneThreadBelowGrains = 3000;
+
+// --threads N if given; else OMP_NUM_THREADS if set; else all cores, or one for a single small
+// sample (an ensemble runs one sample per core). The output is the same bits for any choice.
+void set_threads(const io::Config& config, int requested) {
+  if (requested > 0) {
+    omp_set_num_threads(requested);
+  } else if (std::getenv("OMP_NUM_THREADS") == nullptr && config.ensemble.samples == 1 &&
+             config.system.n < kOneThreadBelowGrains) {
+    omp_set_num_threads(1);
+  }
+}
+
+// The neighbor list needs a box edge of at least two cell widths, 2 * 1.5 (sigma_max + skin)
+// along x (VerletList::cell_width); a smaller system is a bad input, reported before any file
+// is created.
+void check_system_size(const io::Config& config) {
+  const protocol::PackingSpec spec = packing_spec(config);
+  const double side = protocol::packing_box_side(spec, config.system.dimension);
+  double largest = 0.0;
+  for (double diameter : spec.diameters) largest = std::max(largest, diameter);
+  const double needed = 3.0 * (largest + config.neighbor.skin);
+  if (side < needed) {
+    throw io::ConfigError(fmt::format(
+        "system.n: {} grains at phi = {} fill a box of edge {:.3g}, but the neighbor list needs "
+        "an edge of at least {:.3g}; use more grains",
+        config.system.n, config.system.phi, side, needed));
+  }
+  // Lab-frame positions of order the box edge keep about 16 digits: beyond 1e8 diameters the
+  // contact geometry (overlaps ~1e-3 of a diameter) would be lost in round-off.
+  if (side > 1e8 * largest) {
+    throw io::ConfigError(fmt::format(
+        "system.phi: {} grains at phi = {:.3g} spread over a box of edge {:.3g}, more than 1e8 "
+        "diameters: positions would lose the contact geometry; use a larger phi",
+        config.system.n, config.system.phi, side));
+  }
 }
 
 bool create_output_directory(const std::string& dir) {

@@ -18,6 +18,15 @@ protocol::ShearRun shear_run(const io::Config& config);
 // applies here, so that `granrheo export-lammps --sample k` writes the grains a run shears.
 protocol::PackingSpec packing_spec(const io::Config& config, int sample = 0);
 
+// --threads N if given; else OMP_NUM_THREADS if set; else all cores, or one for a single small
+// sample. The output is the same bits for any choice.
+void set_threads(const io::Config& config, int requested);
+
+// Throws io::ConfigError naming system.n unless the config's box is wide enough for the
+// neighbor list (two cell widths along x) and narrow enough for the contact geometry to
+// survive round-off.
+void check_system_size(const io::Config& config);
+
 // Creates `dir` (and its parents); on failure prints the one-line error naming output.dir and
 // returns false.
 bool create_output_directory(const std::string& dir);

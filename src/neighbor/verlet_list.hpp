@@ -72,6 +72,7 @@ class VerletList {
     build_strain_ = boundary.strain();
     build_tilt_ = boundary.tilt();
     strain_traversed_ = 0.0;
+    scale_since_build_ = 1.0;
     max_displacement_ = 0.0;
     for (int d = 0; d < D; ++d) displacement_[d].assign(particles.size(), 0.0);
     ++builds_;
@@ -96,6 +97,17 @@ class VerletList {
   void record_strain_increment(double strain_increment) {
     strain_traversed_ += std::abs(strain_increment);
   }
+  // Records an affine scaling of the box and every position by `factor` (a compression,
+  // protocol/compression.hpp): the tracked displacements are scaled with the positions, so that
+  // they stay r - F r_build for the product F of the factors since the build, and a pair listed
+  // as out of reach (|r_build| >= cutoff) is now at least F cutoff - 2u apart. Not in the
+  // checkpoint: compressions take none, and a shear run's F is 1.
+  void record_scaling(double factor) {
+    for (int d = 0; d < D; ++d) {
+      for (double& u : displacement_[d]) u *= factor;
+    }
+    scale_since_build_ *= factor;
+  }
   // The bound below needs the largest displacement over the list's life, not only the current
   // one (a grain may move out and back), so the running maximum is kept.
   void set_max_displacement(double value) {
@@ -104,7 +116,8 @@ class VerletList {
 
   bool needs_rebuild() const {
     const double u = max_displacement_;
-    const double reach = 2.0 * u + strain_traversed_ * (max_contact_distance_ + 2.0 * u);
+    const double reach = 2.0 * u + strain_traversed_ * (max_contact_distance_ + 2.0 * u) +
+                         (1.0 - scale_since_build_) * list_cutoff();
     // Written so that a NaN displacement also asks for a rebuild (and is caught there).
     return !(reach < skin_);
   }
@@ -471,6 +484,7 @@ class VerletList {
   double build_strain_ = 0.0;
   double build_tilt_ = 0.0;
   double strain_traversed_ = 0.0;
+  double scale_since_build_ = 1.0;  // product of record_scaling's factors since the build
   double max_displacement_ = 0.0;
   std::int64_t builds_ = 0;
   std::array<int, D> cells_per_dim_{};

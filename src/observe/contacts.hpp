@@ -1,9 +1,9 @@
 // Contact network statistics: mean contact number without rattlers.
 //
 // A rattler is a grain with fewer contacts than stable_contacts (below): d + 1 without friction,
-// 2 with it; it cannot be in mechanical equilibrium, so it carries no stress. Removing one can turn
-// a neighbor into a rattler, so removal is repeated until no grain changes. Z of the remaining
-// (non-rattler) grains is what is compared with the isostatic value 2d.
+// 2 with it (mu > 0); it cannot be in mechanical equilibrium, so it carries no stress. Removing one
+// can turn a neighbor into a rattler, so removal is repeated until no grain changes. Z of the
+// remaining (non-rattler) grains is what is compared with the isostatic value 2d.
 #pragma once
 
 #include <cstdint>
@@ -29,27 +29,32 @@ struct ContactScratch {
   std::vector<std::uint8_t> rattler;   // per grain
 };
 
-// The contact set holds each contact once (i < j), in its lower grain's row, which gives every
-// grain its partners above; its partners below are gathered first (one pass counts them, a
-// second fills them in). Then every grain with fewer than `stable` contacts is marked and queued;
-// taking a rattler from the queue lowers its partners' counts (above from its row, below from
-// the gathered ones), which may mark and queue them in turn. This peels the network to its
-// k-core (k = stable) in time proportional to the contacts; the remaining counts are the contacts
-// among non-rattlers. Integer counts, so the result does not depend on any order. The fewest
-// contacts that hold a grain: d + 1 without friction (the forces are normal, and d of them span no
-// more than a plane through the centre); 2 with friction, since two contact forces along the chord
-// between the contact points balance both the forces and the torques (R n1 x F + R n2 x (-F) = 0
-// for F along n1 - n2) and lie in both friction cones when the chord is within atan(mu) of both
-// normals.
-template <int D>
-constexpr std::uint32_t stable_contacts(bool frictional) {
-  return frictional ? 2 : D + 1;
+// The fewest contacts that can hold a grain under `law`. Without friction, d + 1: the forces are
+// normal and repulsive, and d of them balance only if they are linearly dependent, which a
+// disordered packing does not give. With friction (mu > 0), 2: two contact forces along the
+// chord between the contact points balance each other and their torques
+// (R n1 x F + R n2 x (-F) = 0 for F along n1 - n2), and lie in both friction cones when the
+// chord is within atan(mu) of the normals (the same angle at both ends).
+template <int D, class Law>
+constexpr std::uint32_t stable_contacts(const Law& law) {
+  if constexpr (contact::is_frictional_v<Law>) {
+    return law.tangential.mu > 0.0 ? 2 : D + 1;
+  } else {
+    return D + 1;
+  }
 }
 
+// The contact set holds each contact once (i < j), in its lower grain's row, which gives every
+// grain its partners above; its partners below are gathered first (one pass counts them, a
+// second fills them in). Then every grain with fewer than `stable` contacts (stable_contacts of
+// the law) is marked and queued; taking a rattler from the queue lowers its partners' counts
+// (above from its row, below from the gathered ones), which may mark and queue them in turn.
+// This peels the network to its k-core (k = stable) in time proportional to the contacts; the
+// remaining counts are the contacts among non-rattlers. Integer counts, so the result does not
+// depend on any order.
 template <int D>
 ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact_set,
-                                ContactScratch& scratch,
-                                std::uint32_t stable = stable_contacts<D>(false)) {
+                                ContactScratch& scratch, std::uint32_t stable = D + 1) {
   std::vector<std::uint32_t>& degree = scratch.degree;
   std::vector<std::uint32_t>& offsets = scratch.offsets;
   std::vector<std::uint32_t>& below = scratch.below;
@@ -113,7 +118,8 @@ ContactNetwork analyse_contacts(std::size_t grains, const ContactSet<D>& contact
 
 // The same at the particles' positions with `list` (finds the contacts first).
 template <int D>
-ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<D>& list) {
+ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<D>& list,
+                                std::uint32_t stable = D + 1) {
   ContactSet<D> contact_set;
   std::array<std::vector<double>, D> forces;
   MutableArrays<D> acceleration;
@@ -125,7 +131,7 @@ ContactNetwork analyse_contacts(const Particles<D>& particles, const VerletList<
   contact_set.find_and_apply_at_rest(particles, list, contact::spring_dashpot(1.0, 0.0),
                                      acceleration);
   ContactScratch scratch;
-  return analyse_contacts<D>(particles.size(), contact_set, scratch);
+  return analyse_contacts<D>(particles.size(), contact_set, scratch, stable);
 }
 
 }  // namespace granrheo

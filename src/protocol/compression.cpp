@@ -19,9 +19,7 @@ void scale_affinely(Simulation<D>& simulation, double factor) {
   Box<D> box = simulation.boundary.box();
   for (int d = 0; d < D; ++d) box.length[d] *= factor;
   simulation.boundary = LeesEdwards<D>::periodic(box);
-  // A pair at distance r moves by (1 - factor) r relative to each other: the bound of a strain
-  // increment of 1 - factor.
-  simulation.list.record_strain_increment(1.0 - factor);
+  simulation.list.record_scaling(factor);
 }
 
 template <int D>
@@ -66,6 +64,9 @@ CompressionResult compress_to_pressure(Simulation<D>& simulation, double phi,
                                        const CompressionOptions& options,
                                        const std::function<void(const CompressionRow&)>& on_row) {
   check_options(options);
+  if (simulation.boundary.strain() != 0.0 || simulation.boundary.strain_rate() != 0.0) {
+    throw std::invalid_argument("compression: the box must be at rest (no shear strain or rate)");
+  }
   const double dt = simulation.dt();
   const double drag_factor = std::exp(-options.drag * dt);
   const double phi_increment = options.rate * dt;
@@ -88,9 +89,8 @@ CompressionResult compress_to_pressure(Simulation<D>& simulation, double phi,
         row.phi = phi;
         row.compressing = compressing;
         row.stress = simulation.observed();
-        row.network = analyse_contacts<D>(
-            grains, integrator.contacts(), contact_scratch,
-            stable_contacts<D>(std::decay_t<decltype(integrator)>::kFrictional));
+        row.network = analyse_contacts<D>(grains, integrator.contacts(), contact_scratch,
+                                          stable_contacts<D>(integrator.law()));
         check_blow_up(row.step, row.t, row.stress);
         on_row(row);
         result.last = row;

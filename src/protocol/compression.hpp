@@ -13,9 +13,12 @@
 // point; Agnolin & Roux (PRE 76, 061302, 2007) show how the assembling protocol sets the state.
 //
 // The affine compression scales every position and the box by f = (phi / phi')^(1/d) between
-// two steps. Peculiar velocities are kept; the relative displacement of a pair at distance r is
-// (1 - f) r, the same bound as a shear strain increment, so the neighbor list is told of it as
-// one (VerletList::record_strain_increment).
+// two steps; the neighbor list scales its tracked displacements with them
+// (VerletList::record_scaling). Peculiar velocities are kept, and the velocities the contacts
+// see are peculiar: the dashpots do not feel the affine closing velocity (1 - f) r / dt of a
+// pair. So the compression's history differs from a growth of the grains by that viscous term
+// (at the study's rate, comparable to the contact forces at P = 1e-4), but the relaxed end
+// state, at rest, does not depend on it.
 //
 // The drag multiplies the peculiar velocities and spins by exp(-drag dt) after every step. A
 // static packing is unchanged by it; it only lets free grains come to rest, which the contact

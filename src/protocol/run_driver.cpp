@@ -182,9 +182,8 @@ RunStats run_shear(Packing<D> packing, const ShearRun& run, const RunDuties<D>& 
         integrator.step(particles, simulation.boundary, simulation.list, n,
                         &simulation.observables);
         row.stress = simulation.observed();
-        row.network = analyse_contacts<D>(
-            particles.size(), integrator.contacts(), contact_scratch,
-            stable_contacts<D>(std::decay_t<decltype(integrator)>::kFrictional));
+        row.network = analyse_contacts<D>(particles.size(), integrator.contacts(), contact_scratch,
+                                          stable_contacts<D>(integrator.law()));
         for (const auto& duty : duties) duty->on_row(context, row);
       }
       ++n;

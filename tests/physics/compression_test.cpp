@@ -16,11 +16,21 @@
 // every grain has the lattice's coordination (12, 6) with no rattler.
 // The same holds for a frictional law: with no tangential motion the stretches stay zero, so
 // the result is identical; this checks that the box change reaches the frictional path too.
+//
+// The neighbor list under compression: a pair listed as out of reach at 1.3 diameters (contact
+// distance 1 plus the skin 0.3) comes into contact after a linear shrink to 1 / 1.3 = 0.77, so
+// the list must be rebuilt for the compression alone, before any grain has moved. A loose simple
+// cubic lattice is compressed through contact (a shrink to 0.76 and beyond), and at every step
+// the contacts the engine found are counted against every pair tried in the minimum image.
+// (Summing the shrink as strain increments, 1 - f per step, rebuilds only at a shrink to
+// e^-0.3 = 0.74: this test then finds none of the contacts for the steps in between.)
 #include "protocol/compression.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -150,6 +160,95 @@ TEST(Compression, FrictionalFccStopsAtTheLatticePressure) {
       contact::make_law("linear-friction",
                         {.k = 1.0, .eta = 1.0, .kt = 2.0 / 7.0, .eta_t = 0.5, .mu = 0.5}),
       2);
+}
+
+// Pairs closer than `distance` in the periodic box (minimum image), by trying every pair.
+std::int64_t pairs_within(const std::vector<Vec<3>>& positions, const Box<3>& box,
+                          double distance) {
+  std::int64_t pairs = 0;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    for (std::size_t j = i + 1; j < positions.size(); ++j) {
+      double squared = 0.0;
+      for (int d = 0; d < 3; ++d) {
+        double r = positions[i][d] - positions[j][d];
+        r -= box.length[d] * std::round(r / box.length[d]);
+        squared += r * r;
+      }
+      if (squared < distance * distance) ++pairs;
+    }
+  }
+  return pairs;
+}
+
+TEST(Compression, FindsEveryContactWhileTheBoxShrinksBeyondTheSkin) {
+  // A simple cubic lattice of spacing 1.32, each site moved by up to 0.01 (a fixed sequence):
+  // no pair is within 1.3 of another, so every contact forms in the first list's life, at a
+  // shrink near 1 / 1.32 = 0.76, before which no force acts and no grain moves.
+  constexpr int kCells = 8;
+  constexpr double kSpacing = 1.32;
+  std::vector<Vec<3>> sites;
+  std::uint64_t state = 12345;
+  const auto jitter = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return 0.01 * (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5) * 2.0;
+  };
+  for (int i = 0; i < kCells; ++i) {
+    for (int j = 0; j < kCells; ++j) {
+      for (int k = 0; k < kCells; ++k) {
+        sites.push_back(
+            {kSpacing * i + jitter(), kSpacing * j + jitter(), kSpacing * k + jitter()});
+      }
+    }
+  }
+  const std::size_t grains = sites.size();
+  auto particles = testing::grains_at<3>(sites, std::vector<double>(grains, 0.5));
+  const Box<3> start_box = Box<3>::cube(kCells * kSpacing);
+  const double start_phi = static_cast<double>(grains) * grain_volume<3>(1.0) / start_box.volume();
+  protocol::Simulation<3> simulation(std::move(particles), LeesEdwards<3>::periodic(start_box),
+                                     contact::spring_dashpot(1.0, 1.0), 0.2, 0.3, 1);
+  protocol::CompressionOptions options;
+  options.rate = 1e-2;
+  options.drag = 1.0;
+  options.observe_every = 1;
+  options.target_pressure = 1e9;  // never reached
+  options.max_phi = 0.6;          // past contact at 0.52 (pi / 6)
+  std::vector<Vec<3>> previous;
+  Box<3> previous_box;
+  double previous_phi = 0.0;
+  std::int64_t most_pairs = 0;
+  int compared = 0;
+  const auto snapshot = [&](double phi) {
+    const Particles<3>& grains = simulation.particles;
+    previous.assign(grains.size(), Vec<3>{});
+    for (std::size_t i = 0; i < grains.size(); ++i) {
+      for (int d = 0; d < 3; ++d) previous[i][d] = grains.position[d][i];
+    }
+    previous_box = simulation.boundary.box();
+    previous_phi = phi;
+  };
+  const protocol::CompressionResult result = protocol::compress_to_pressure<3>(
+      simulation, start_phi, options, [&](const protocol::CompressionRow& row) {
+        if (!previous.empty()) {
+          // The positions this row's step saw: the last snapshot (after its step), scaled by the
+          // compression that followed it.
+          const double factor = std::pow(previous_phi / row.phi, 1.0 / 3.0);
+          for (auto& r : previous) {
+            for (double& x : r) x *= factor;
+          }
+          for (double& length : previous_box.length) length *= factor;
+          const auto found = static_cast<std::int64_t>(
+              std::llround(row.stress.contact_number * static_cast<double>(grains) / 2.0));
+          EXPECT_GE(found, pairs_within(previous, previous_box, 1.0 - 1e-9)) << "step " << row.step;
+          EXPECT_LE(found, pairs_within(previous, previous_box, 1.0 + 1e-9)) << "step " << row.step;
+          most_pairs = std::max(most_pairs, found);
+          ++compared;
+        }
+        snapshot(row.phi);
+      });
+  EXPECT_EQ(result.outcome, protocol::CompressionOutcome::phi_limit);
+  EXPECT_GT(compared, 150);
+  EXPECT_GT(most_pairs, static_cast<std::int64_t>(grains));  // the lattice is in contact
+  EXPECT_GT(simulation.list.builds(), 1);
 }
 
 // Below the target the relaxed lattice would hold no pressure: a crystal that never reaches it

@@ -176,10 +176,10 @@ TEST(PrepareCli, SampleKIsTheEnsemblesSampleK) {
   EXPECT_EQ(read_file(given / "timeseries.csv"), read_file(plain / "timeseries.csv"));
 }
 
-const std::string kCompress =
+const std::string kCompressBase =
     "compress --quiet --set system.dimension=2 --set system.n=300 --set "
-    "contact.law=linear-friction "
-    "--start-phi 0.7 --rate 1e-3 --pressure 1e-3";
+    "contact.law=linear-friction";
+const std::string kCompress = kCompressBase + " --start-phi 0.7 --rate 1e-3 --pressure 1e-3";
 
 // The rows of a CSV file without its header, split into fields.
 std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
@@ -228,10 +228,13 @@ TEST(CompressCli, JamsAFrictionalPackingAndWritesItsTable) {
   EXPECT_EQ(std::stoll(rows.back()[0]), final_state["step"].get<long long>());
   EXPECT_EQ(std::stod(rows.back()[2]), final_state["phi"].get<double>());
 
-  // The same bits on two threads.
-  const fs::path threaded = scratch("threaded");
-  ASSERT_EQ(granrheo_cli(kCompress + " --threads 2 --out " + threaded.string()).exit_code, 0);
-  EXPECT_EQ(read_file(threaded / "compression.csv"), table);
+  // The same bits on one and two threads.
+  const fs::path one = scratch("one-thread");
+  const fs::path two = scratch("two-threads");
+  ASSERT_EQ(granrheo_cli(kCompress + " --threads 1 --out " + one.string()).exit_code, 0);
+  ASSERT_EQ(granrheo_cli(kCompress + " --threads 2 --out " + two.string()).exit_code, 0);
+  EXPECT_EQ(read_file(one / "compression.csv"), table);
+  EXPECT_EQ(read_file(two / "compression.csv"), table);
 
   // A second compression into the same directory needs --overwrite.
   const CliResult again = granrheo_cli(kCompress + " --out " + out.string());
@@ -247,9 +250,13 @@ TEST(CompressCli, RefusesBadOptions) {
            {"--drag -1", "--drag"},
            {"--pressure 0", "--pressure"},
            {"--start-phi 1.2", "--start-phi"},
+           {"--max-phi 0.4", "--max-phi"},
+           {"--max-steps 0", "--max-steps"},
+           {"--set system.phi=0.6", "system.phi"},
+           {"--set system.n=20", "system.n"},
            {"--set ensemble.samples=2", "ensemble.samples"},
            {"--set contact.mu=-1", "contact.mu"}}) {
-    const CliResult refused = granrheo_cli(kCompress + " " + option + " --out " + out.string());
+    const CliResult refused = granrheo_cli(kCompressBase + " " + option + " --out " + out.string());
     EXPECT_EQ(refused.exit_code, 2) << option;
     EXPECT_NE(refused.stderr_text.find(name), std::string::npos) << refused.stderr_text;
     EXPECT_EQ(refused.stderr_text.find('\n'), refused.stderr_text.size() - 1)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../../physics/support.hpp"
+#include "contact/laws.hpp"
 #include "observe/contacts.hpp"
 #include "observe/stress.hpp"
 
@@ -150,6 +151,39 @@ TEST(AnalyseContacts, LongCascadePeelsTheWholeStrip) {
       particles, LeesEdwards<2>::periodic(Box<2>::cube(24.0)), contact::spring_dashpot(1.0, 1.0));
   EXPECT_EQ(state.network.rattlers, 40u);
   EXPECT_DOUBLE_EQ(state.network.contact_number_non_rattlers, 24.0 / 7.0);
+}
+
+// With friction two contacts hold a grain (stable_contacts): the same strip of 40, whose grains
+// have 2 to 4 contacts, keeps every grain, Z = (2 * 2 + 2 * 3 + 36 * 4) / 40 = 154 / 40, where the
+// frictionless rule (3 in 2D) peels all 40. A frictional law with mu = 0 holds no tangential
+// load and keeps the frictionless rule.
+TEST(AnalyseContacts, FrictionalGrainsNeedTwoContacts) {
+  const double a = 0.95;
+  std::vector<Vec<2>> positions;
+  for (int k = 0; k < 40; ++k) {
+    positions.push_back({2.0 + 0.5 * a * k, 2.0 + (k % 2) * a * std::sqrt(3.0) / 2.0});
+  }
+  auto particles = testing::grains_at<2>(positions, std::vector<double>(positions.size(), 0.5));
+  const auto frictional = contact::make_law(
+      "linear-friction", {.k = 1.0, .eta = 1.0, .kt = 2.0 / 7.0, .eta_t = 0.5, .mu = 0.5});
+  const auto sliding_only = contact::make_law(
+      "linear-friction", {.k = 1.0, .eta = 1.0, .kt = 2.0 / 7.0, .eta_t = 0.5, .mu = 0.0});
+  const auto stable = [](const contact::AnyLaw& law) {
+    return contact::with_law(law, [](const auto& chosen) { return stable_contacts<2>(chosen); });
+  };
+  EXPECT_EQ(stable(frictional), 2u);
+  EXPECT_EQ(stable(sliding_only), 3u);
+  EXPECT_EQ(stable(contact::spring_dashpot(1.0, 1.0)), 3u);
+  EXPECT_EQ(stable_contacts<3>(contact::spring_dashpot(1.0, 1.0)), 4u);
+
+  const auto boundary = LeesEdwards<2>::periodic(Box<2>::cube(24.0));
+  VerletList<2> list(1.0, 0.3);
+  list.build(particles, boundary);
+  const ContactNetwork held = analyse_contacts<2>(particles, list, stable(frictional));
+  EXPECT_EQ(held.rattlers, 0u);
+  EXPECT_DOUBLE_EQ(held.contact_number_non_rattlers, 154.0 / 40.0);
+  const ContactNetwork peeled = analyse_contacts<2>(particles, list, stable(sliding_only));
+  EXPECT_EQ(peeled.rattlers, 40u);
 }
 
 // The textbook definition as the oracle: with the contacts found by trying every pair (minimum
