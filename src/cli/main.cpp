@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
   compress_app->add_option("--start-phi", compress.start_phi,
                            "Packing fraction of the grains FIRE places at rest (default 0.5)");
   compress_app->add_option("--rate", compress.compression.rate,
-                           "Compression rate d phi / dt (default 1e-5)");
+                           "Compression rate d phi / dt (default 1e-4)");
   compress_app->add_option("--drag", compress.compression.drag,
                            "Background drag rate on velocities and spins (default 0.1)");
   compress_app->add_option("--pressure", compress.compression.target_pressure,

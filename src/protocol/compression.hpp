@@ -36,7 +36,7 @@
 namespace granrheo::protocol {
 
 struct CompressionOptions {
-  double rate = 1e-5;                // d phi / dt while compressing
+  double rate = 1e-4;                // d phi / dt while compressing (docs/friction.md)
   double drag = 0.1;                 // background damping rate, 1 / time
   double target_pressure = 1e-4;     // units of k / sigma_0 (3D) or k (2D)
   double kinetic_tolerance = 1e-14;  // relaxed once E_kin / N is below this
