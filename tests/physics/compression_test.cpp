@@ -66,42 +66,7 @@ double distance_at_pressure(const Lattice& lattice, double pressure) {
 }
 
 template <int D>
-struct Crystal {
-  std::vector<Vec<D>> sites;
-  Box<D> box;
-};
-
-Crystal<3> fcc(int cells) {
-  const double a = kStartDistance * std::sqrt(2.0);
-  const std::vector<Vec<3>> basis = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  Crystal<3> crystal;
-  crystal.box = Box<3>::cube(cells * a);
-  for (int i = 0; i < cells; ++i) {
-    for (int j = 0; j < cells; ++j) {
-      for (int k = 0; k < cells; ++k) {
-        for (const auto& b : basis) {
-          crystal.sites.push_back({a * (i + b[0]), a * (j + b[1]), a * (k + b[2])});
-        }
-      }
-    }
-  }
-  return crystal;
-}
-
-Crystal<2> triangular(int per_row, int rows) {
-  const double height = kStartDistance * std::sqrt(3.0) / 2.0;
-  Crystal<2> crystal;
-  crystal.box.length = {per_row * kStartDistance, rows * height};
-  for (int j = 0; j < rows; ++j) {
-    for (int i = 0; i < per_row; ++i) {
-      crystal.sites.push_back({kStartDistance * (i + 0.5 * (j % 2)), height * j});
-    }
-  }
-  return crystal;
-}
-
-template <int D>
-void expect_lattice_end_point(const Crystal<D>& crystal, const Lattice& lattice,
+void expect_lattice_end_point(const testing::Crystal<D>& crystal, const Lattice& lattice,
                               const contact::AnyLaw& law, int corrections) {
   auto particles =
       testing::grains_at<D>(crystal.sites, std::vector<double>(crystal.sites.size(), 0.5));
@@ -147,16 +112,18 @@ void expect_lattice_end_point(const Crystal<D>& crystal, const Lattice& lattice,
 }
 
 TEST(Compression, FccStopsAtTheLatticePressure) {
-  expect_lattice_end_point<3>(fcc(4), kFcc, contact::spring_dashpot(1.0, 1.0), 1);
+  expect_lattice_end_point<3>(testing::fcc(4, kStartDistance), kFcc,
+                              contact::spring_dashpot(1.0, 1.0), 1);
 }
 
 TEST(Compression, TriangularStopsAtTheLatticePressure) {
-  expect_lattice_end_point<2>(triangular(8, 10), kTriangular, contact::spring_dashpot(1.0, 1.0), 1);
+  expect_lattice_end_point<2>(testing::triangular(8, 10, kStartDistance), kTriangular,
+                              contact::spring_dashpot(1.0, 1.0), 1);
 }
 
 TEST(Compression, FrictionalFccStopsAtTheLatticePressure) {
   expect_lattice_end_point<3>(
-      fcc(4), kFcc,
+      testing::fcc(4, kStartDistance), kFcc,
       contact::make_law("linear-friction",
                         {.k = 1.0, .eta = 1.0, .kt = 2.0 / 7.0, .eta_t = 0.5, .mu = 0.5}),
       2);
@@ -254,7 +221,7 @@ TEST(Compression, FindsEveryContactWhileTheBoxShrinksBeyondTheSkin) {
 // Below the target the relaxed lattice would hold no pressure: a crystal that never reaches it
 // (the target beyond the largest phi allowed) ends at the limit, not jammed.
 TEST(Compression, StopsAtThePhiLimit) {
-  const Crystal<3> crystal = fcc(4);
+  const testing::Crystal<3> crystal = testing::fcc(4, kStartDistance);
   auto particles =
       testing::grains_at<3>(crystal.sites, std::vector<double>(crystal.sites.size(), 0.5));
   protocol::Simulation<3> simulation(std::move(particles), LeesEdwards<3>::periodic(crystal.box),

@@ -82,45 +82,10 @@ namespace {
 constexpr double kDistance = 0.95;          // nearest-neighbor distance r
 constexpr double kForce = 1.0 - kDistance;  // F = k (sigma - r), k = 1
 
-struct Crystal3 {
-  std::vector<Vec<3>> sites;
-  Box<3> box;
-};
-
-// fcc, `cells` cubic cells of side a = r sqrt(2) per edge.
-Crystal3 fcc(int cells) {
-  const double a = kDistance * std::sqrt(2.0);
-  const std::vector<Vec<3>> basis = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  Crystal3 crystal;
-  crystal.box = Box<3>::cube(cells * a);
-  for (int i = 0; i < cells; ++i) {
-    for (int j = 0; j < cells; ++j) {
-      for (int k = 0; k < cells; ++k) {
-        for (const auto& b : basis)
-          crystal.sites.push_back({a * (i + b[0]), a * (j + b[1]), a * (k + b[2])});
-      }
-    }
-  }
-  return crystal;
-}
-
-struct Crystal2 {
-  std::vector<Vec<2>> sites;
-  Box<2> box;
-};
-
-// Triangular lattice: `rows` (even) rows along x of `per_row` grains, row height r sqrt(3)/2.
-Crystal2 triangular(int per_row, int rows) {
-  const double height = kDistance * std::sqrt(3.0) / 2.0;
-  Crystal2 crystal;
-  crystal.box.length = {per_row * kDistance, rows * height};
-  for (int j = 0; j < rows; ++j) {
-    for (int i = 0; i < per_row; ++i) {
-      crystal.sites.push_back({kDistance * (i + 0.5 * (j % 2)), height * j});
-    }
-  }
-  return crystal;
-}
+using Crystal3 = testing::Crystal<3>;
+using Crystal2 = testing::Crystal<2>;
+Crystal3 fcc(int cells) { return testing::fcc(cells, kDistance); }
+Crystal2 triangular(int per_row, int rows) { return testing::triangular(per_row, rows, kDistance); }
 
 struct Measured {
   StressSample stress;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "contact/normal_contact.hpp"
+#include "core/box.hpp"
 #include "core/particles.hpp"
 #include "core/vec.hpp"
 #include "integrate/contact_forces.hpp"
@@ -29,6 +30,44 @@ Particles<D> grains_at(const std::vector<Vec<D>>& positions, const std::vector<d
     particles.radius[i] = radii[i];
   }
   return particles;
+}
+
+// A crystal's sites and its box: monodisperse lattices of nearest-neighbor distance r.
+template <int D>
+struct Crystal {
+  std::vector<Vec<D>> sites;
+  Box<D> box;
+};
+
+// fcc, `cells` cubic cells of side a = r sqrt(2) per edge, cube axes along x, y, z.
+inline Crystal<3> fcc(int cells, double distance) {
+  const double a = distance * std::sqrt(2.0);
+  const std::vector<Vec<3>> basis = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  Crystal<3> crystal;
+  crystal.box = Box<3>::cube(cells * a);
+  for (int i = 0; i < cells; ++i) {
+    for (int j = 0; j < cells; ++j) {
+      for (int k = 0; k < cells; ++k) {
+        for (const auto& b : basis) {
+          crystal.sites.push_back({a * (i + b[0]), a * (j + b[1]), a * (k + b[2])});
+        }
+      }
+    }
+  }
+  return crystal;
+}
+
+// Triangular lattice: `rows` (even) rows along x of `per_row` grains, row height r sqrt(3)/2.
+inline Crystal<2> triangular(int per_row, int rows, double distance) {
+  const double height = distance * std::sqrt(3.0) / 2.0;
+  Crystal<2> crystal;
+  crystal.box.length = {per_row * distance, rows * height};
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < per_row; ++i) {
+      crystal.sites.push_back({distance * (i + 0.5 * (j % 2)), height * j});
+    }
+  }
+  return crystal;
 }
 
 // Index of the grain created as `id` after the arrays were reordered.
