@@ -11,11 +11,17 @@ gamma_c, takes every parameter from a measurement at phi = 0.67:
     herschel-bulkley`), so eta' = A and p = n; and a second set with the paper's p = 2/5 held
     (`--exponent 0.4`), which is the exponent the paper's model borrows.
 Each set drives `granrheo model` through the paper's Fig. 2 protocol (gamma0 = 1, one transient
-cycle and two measured, as the DEM sweeps) at omega = 1e-1, 1e-2, 1e-3. The DEM loops are the
-ensembles of model-check-3d (1e-1, 8 packings), amplitude-3d (1e-2, 8) and low-frequency-3d
-(1e-3, 4). Prints, as Markdown, the parameters and each reading (S_max, G', G'', energy per
-cycle) of model and DEM with the deviation. Errors: bootstrap over the packings (the flow
-curve's 3 and the modulus's 8 resampled, the model rerun for each draw; K = 100 draws).
+cycle and the DEM sweep's measured cycles) at omega = 1e-1, 1e-2, 1e-3. The DEM loops are the
+ensembles of model-check-3d (1e-1, 8 packings, two measured cycles), amplitude-3d (1e-2, 8, two)
+and low-frequency-3d (1e-3, 4, one). Prints, as Markdown, the parameters and the first
+harmonic's readings (G', G'', |G*| = the loop's amplitude at gamma0 = 1) of model and DEM with
+the deviation; the energy per cycle is pi gamma0^2 G'' in both. The loop's largest stress is
+left out: the DEM's is the maximum of one packing's noisy signal, biased upwards, the model's
+is not. Errors: bootstrap over the packings, K = 100 draws; each draw resamples the flow
+curve's 3 packings, the modulus's 8 and each DEM ensemble, reruns the model and takes the
+ratio, with the same draws for both parameter sets. The ensembles share their packings, so the
+draws are not independent of each other as assumed, and 3 packings give only 10 distinct
+resamples: the spreads are approximate.
 """
 import argparse
 import csv
@@ -28,8 +34,10 @@ from pathlib import Path
 
 PHI = "0.67"
 OMEGAS = ("0.1", "0.01", "0.001")
-READINGS = ("S_max", "G_storage", "G_loss", "energy_per_cycle")
-LABELS = {"S_max": "S_max", "G_storage": "G′", "G_loss": "G″", "energy_per_cycle": "energy/cycle"}
+CYCLES = {"0.1": "3.0", "0.01": "3.0", "0.001": "2.0"}  # the DEM sweeps', one transient
+READINGS = ("G_storage", "G_loss", "G_abs")
+LABELS = {"G_storage": "G′", "G_loss": "G″", "G_abs": "|G*|"}
+EXPECTED = {"0.1": 8, "0.01": 8, "0.001": 4}  # DEM packings per omega
 
 
 def rows(path):
@@ -42,30 +50,34 @@ def same(a, b):
 
 
 def dem_ensembles(root):
-    """{omega: {reading: [per-packing values]}} of the DEM at phi = 0.67, gamma0 = 1."""
-    sources = {"0.1": ("model-check-3d", None), "0.01": ("amplitude-3d", "1"),
-               "0.001": ("low-frequency-3d", "1")}
+    """{omega: {seed: {reading: value}}} of the DEM at phi = 0.67, gamma0 = 1."""
+    sources = {"0.1": ("model-check-3d", {"shear.omega": "0.1"}),
+               "0.01": ("amplitude-3d", {"system.phi": PHI, "shear.gamma0": "1"}),
+               "0.001": ("low-frequency-3d", {"system.phi": PHI, "shear.gamma0": "1"})}
     out = {}
-    for omega, (sweep, gamma0) in sources.items():
-        values = {r: [] for r in READINGS}
+    for omega, (sweep, keys) in sources.items():
+        packings = {}
         for row in rows(root / sweep / "sweep.csv"):
-            if row["status"] != "done" or ("system.phi" in row and not same(row["system.phi"], PHI)):
-                continue
-            if gamma0 is not None and not same(row["shear.gamma0"], gamma0):
-                continue
-            if "shear.omega" in row and not same(row["shear.omega"], omega):
-                continue
-            for r in READINGS:
-                values[r].append(float(row[r]))
-        out[omega] = values
+            if row["status"] == "done" and all(same(row[k], v) for k, v in keys.items()):
+                g_storage, g_loss = float(row["G_storage"]), float(row["G_loss"])
+                packings[row["seed"]] = {"G_storage": g_storage, "G_loss": g_loss,
+                                         "G_abs": math.hypot(g_storage, g_loss)}
+        if len(packings) != EXPECTED[omega]:
+            raise SystemExit(f"rheology_model.py: {sweep}: {len(packings)} packings at "
+                             f"omega = {omega}, expected {EXPECTED[omega]}")
+        out[omega] = packings
     return out
 
 
 def linear_moduli(root):
     """{seed: G'} at phi = 0.67 and the sweep's smallest gamma0 (1e-5)."""
-    return {row["seed"]: float(row["G_storage"]) for row in rows(root / "amplitude-3d" / "sweep.csv")
-            if row["status"] == "done" and same(row["system.phi"], PHI)
-            and same(row["shear.gamma0"], "1e-5")}
+    moduli = {row["seed"]: float(row["G_storage"])
+              for row in rows(root / "amplitude-3d" / "sweep.csv")
+              if row["status"] == "done" and same(row["system.phi"], PHI)
+              and same(row["shear.gamma0"], "1e-5")}
+    if len(moduli) != 8:
+        raise SystemExit(f"rheology_model.py: amplitude-3d: {len(moduli)} linear moduli, expected 8")
+    return moduli
 
 
 def flow_points(root):
@@ -74,6 +86,8 @@ def flow_points(root):
     for row in rows(root / "flow-curves-3d" / "points.csv"):
         if same(row["system.phi"], PHI) and float(row["shear.rate"]) <= 0.01 * (1 + 1e-9):
             points.setdefault(row["seed"], []).append(root / "flow-curves-3d" / row["dir"])
+    if sorted(len(p) for p in points.values()) != [7, 7, 7]:
+        raise SystemExit("rheology_model.py: flow-curves-3d: expected 7 rates of 3 packings")
     return points
 
 
@@ -95,13 +109,11 @@ def model_readings(binary, parameters, omega, scratch):
                     "--set", f"model.gamma_c={parameters['gamma_c']!r}",
                     "--set", f"model.p={parameters['p']!r}",
                     "--set", "shear.gamma0=1.0", "--set", f"shear.omega={omega}",
-                    "--set", "shear.cycles=3.0", "--set", "shear.transient_cycles=1.0"],
+                    "--set", f"shear.cycles={CYCLES[omega]}", "--set", "shear.transient_cycles=1.0"],
                    check=True)
     with open(out / "summary.json") as handle:
         analysis = json.load(handle)["analysis"]["ensemble"]
-    measured = [float(r["S"]) for r in rows(out / "timeseries.csv") if r["transient"] == "0"]
-    return {"S_max": max(measured), "G_storage": analysis["G_storage"],
-            "G_loss": analysis["G_loss"], "energy_per_cycle": analysis["energy_per_cycle"]}
+    return {r: analysis[r] for r in READINGS}
 
 
 def model_parameters(binary, moduli, points, exponent, scratch):
@@ -115,16 +127,22 @@ def predict(binary, moduli, points, exponent, scratch):
     return parameters, {w: model_readings(binary, parameters, w, scratch) for w in OMEGAS}
 
 
+def mean(values):
+    return sum(values) / len(values)
+
+
 def mean_sem(values):
     n = len(values)
-    mean = sum(values) / n
-    sem = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1) / n) if n > 1 else math.nan
-    return mean, sem
+    sem = math.sqrt(sum((v - mean(values)) ** 2 for v in values) / (n - 1) / n)
+    return mean(values), sem
 
 
 def sd(values):
-    mean = sum(values) / len(values)
-    return math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+    return math.sqrt(sum((v - mean(values)) ** 2 for v in values) / (len(values) - 1))
+
+
+def resample(rng, seeds):
+    return [rng.choice(seeds) for _ in seeds]
 
 
 def main():
@@ -136,7 +154,6 @@ def main():
     dem = dem_ensembles(args.root)
     moduli = linear_moduli(args.root)
     points = flow_points(args.root)
-    rng = random.Random(1)
     seeds_g, seeds_flow = sorted(moduli), sorted(points)
     with tempfile.TemporaryDirectory() as tmp:
         scratch = Path(tmp)
@@ -145,13 +162,20 @@ def main():
             parameters, readings = predict(
                 args.bin, list(moduli.values()), [d for s in seeds_flow for d in points[s]],
                 exponent, scratch)
-            draws_p, draws_r = [], []
+            rng = random.Random(1)  # the same draws for both sets
+            draws_p, draws_ratio = [], []
             for _ in range(args.draws):
-                g = [moduli[rng.choice(seeds_g)] for _ in seeds_g]
-                flow = [d for _ in seeds_flow for d in points[rng.choice(seeds_flow)]]
+                g = [moduli[s] for s in resample(rng, seeds_g)]
+                flow = [d for s in resample(rng, seeds_flow) for d in points[s]]
                 p, r = predict(args.bin, g, flow, exponent, scratch)
+                ratio = {}
+                for omega in OMEGAS:
+                    seeds = resample(rng, sorted(dem[omega]))
+                    for reading in READINGS:
+                        dem_mean = mean([dem[omega][s][reading] for s in seeds])
+                        ratio[omega, reading] = r[omega][reading] / dem_mean
                 draws_p.append(p)
-                draws_r.append(r)
+                draws_ratio.append(ratio)
             print(f"\n**{title}**\n")
             print("| parameter | value |\n|---|---|")
             for name in ("G", "S_c", "gamma_c", "eta_prime", "p"):
@@ -162,15 +186,11 @@ def main():
             for omega in OMEGAS:
                 for reading in READINGS:
                     model = readings[omega][reading]
-                    spread = sd([r[omega][reading] for r in draws_r])
-                    values = dem[omega][reading]
-                    mean, sem = mean_sem(values)
-                    ratio = model / mean - 1
-                    # The ratio's error from both: the model's bootstrap spread and the DEM's s.e.
-                    error = abs(model / mean) * math.hypot(spread / model, sem / mean)
-                    print(f"| {float(omega):g} | {LABELS[reading]} | {model:.4g} ± {spread:.2g} | "
-                          f"{mean:.4g} ± {sem:.2g} ({len(values)}) | {100 * ratio:+.1f}% ± "
-                          f"{100 * error:.1f}% |")
+                    dem_mean, dem_sem = mean_sem([v[reading] for v in dem[omega].values()])
+                    spread = sd([d[omega, reading] for d in draws_ratio])
+                    print(f"| {float(omega):g} | {LABELS[reading]} | {model:.4g} | "
+                          f"{dem_mean:.4g} ± {dem_sem:.2g} ({len(dem[omega])}) | "
+                          f"{100 * (model / dem_mean - 1):+.1f}% ± {100 * spread:.1f}% |")
 
 
 if __name__ == "__main__":

@@ -123,7 +123,11 @@ void validate_options(const CompressOptions& options) {
     throw io::ConfigError(fmt::format("--max-steps: expected at least 1, got {}", c.max_steps));
   }
   for (const std::string& assignment : options.overrides) {
-    if (assignment.rfind("system.phi=", 0) == 0) {
+    // The key as apply_override reads it: up to '=', without surrounding spaces.
+    const std::string key = assignment.substr(0, assignment.find('='));
+    const auto first = key.find_first_not_of(" \t");
+    const auto last = key.find_last_not_of(" \t");
+    if (first != std::string::npos && key.substr(first, last - first + 1) == "system.phi") {
       throw io::ConfigError("system.phi: compress starts at --start-phi and ends where it jams");
     }
   }
@@ -198,7 +202,8 @@ int compress_command(const CompressOptions& options) {
     config.output.dir = options.output;
     io::validate(config);
     validate_for_compression(config);
-    // The box is smallest at the largest phi the compression may reach.
+    // The box is largest at the start and smallest at the largest phi the compression may reach.
+    check_system_size(config);
     io::Config densest = config;
     densest.system.phi = options.compression.max_phi;
     check_system_size(densest);

@@ -253,6 +253,7 @@ TEST(CompressCli, RefusesBadOptions) {
            {"--max-phi 0.4", "--max-phi"},
            {"--max-steps 0", "--max-steps"},
            {"--set system.phi=0.6", "system.phi"},
+           {"--set \"system.phi = 0.6\"", "system.phi"},
            {"--set system.n=20", "system.n"},
            {"--set ensemble.samples=2", "ensemble.samples"},
            {"--set contact.mu=-1", "contact.mu"}}) {
