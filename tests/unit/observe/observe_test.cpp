@@ -173,7 +173,7 @@ TEST(AnalyseContacts, FrictionalGrainsNeedTwoContacts) {
   };
   EXPECT_EQ(stable(frictional), 2u);
   EXPECT_EQ(stable(sliding_only), 3u);
-  EXPECT_EQ(stable(contact::spring_dashpot(1.0, 1.0)), 3u);
+  EXPECT_EQ(stable_contacts<2>(contact::spring_dashpot(1.0, 1.0)), 3u);
   EXPECT_EQ(stable_contacts<3>(contact::spring_dashpot(1.0, 1.0)), 4u);
 
   const auto boundary = LeesEdwards<2>::periodic(Box<2>::cube(24.0));
