@@ -5,8 +5,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <string_view>
 
 #include "cli/setup.hpp"
@@ -144,16 +146,18 @@ void validate_for_compression(const io::Config& config) {
   }
 }
 
+// summary.json's "final" block: the last row, by the same column list as compression.csv.
 nlohmann::json state_json(const protocol::CompressionRow& row, double grains) {
-  return {{"step", row.step},
-          {"t", row.t},
-          {"phi", row.phi},
-          {"P", row.stress.pressure},
-          {"E_kin_per_grain", row.stress.kinetic_energy / grains},
-          {"Z", row.stress.contact_number},
-          {"Z_nr", row.network.contact_number_non_rattlers},
-          {"rattlers", row.network.rattlers},
-          {"sliding", row.stress.sliding_fraction}};
+  nlohmann::json state = nlohmann::json::object();
+  for (const CompressionColumn& column : kCompressionColumns) {
+    const double value = column.get(row, grains);
+    if (column.integer) {
+      state[std::string(column.name)] = static_cast<std::int64_t>(value);
+    } else {
+      state[std::string(column.name)] = value;
+    }
+  }
+  return state;
 }
 
 template <int D>

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -225,8 +226,16 @@ TEST(CompressCli, JamsAFrictionalPackingAndWritesItsTable) {
     const double rise = std::stod(rows[k][2]) - std::stod(rows[k - 1][2]);
     EXPECT_NEAR(rise, rows[k][3] == "1" ? 1e-2 : 0.0, 1e-12) << "row " << k;
   }
-  EXPECT_EQ(std::stoll(rows.back()[0]), final_state["step"].get<long long>());
-  EXPECT_EQ(std::stod(rows.back()[2]), final_state["phi"].get<double>());
+  // The summary's final state is the table's last row, column for column.
+  std::vector<std::string> names;
+  std::istringstream header(table.substr(0, table.find('\n')));
+  for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  ASSERT_EQ(final_state.size(), names.size());
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const std::string& name = names[c];
+    ASSERT_TRUE(final_state.contains(name)) << name;
+    EXPECT_EQ(std::stod(rows.back()[c]), final_state[name].get<double>()) << name;
+  }
 
   // The same bits on one and two threads.
   const fs::path one = scratch("one-thread");
