@@ -29,13 +29,18 @@
 # Environment: PAPER_DIR (above), PAPER_SAMPLES (8, the packings of each sweep), PAPER_N (4000),
 # PAPER_MEASURED_CYCLES (3, after 1 transient cycle), PAPER_JOBS (points at once, one thread
 # each; default: the number of cores), GRANRHEO_BIN (build/release/src/cli/granrheo), PACKINGS
-# (runs/packings: the prepared packings, shared with the other studies: granrheo sweep --packings).
+# (runs/packings: the prepared packings, shared with the other studies: granrheo sweep --packings),
+# PAPER_DIMENSIONS ("3 2": the systems to run; "3" runs, fits and draws the 3D half alone, the
+# directory the same, so a later run with both adds the 2D half).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${GRANRHEO_BIN:-build/release/src/cli/granrheo}
 samples=${PAPER_SAMPLES:-8}
 n=${PAPER_N:-4000}
 measured=${PAPER_MEASURED_CYCLES:-3}
+dimensions=${PAPER_DIMENSIONS:-3 2}
+[[ $dimensions =~ ^(3|2|3\ 2|2\ 3)$ ]] \
+  || { echo "paper.sh: PAPER_DIMENSIONS=$dimensions: expected \"3 2\", \"3\" or \"2\"" >&2; exit 2; }
 for setting in "PAPER_SAMPLES=$samples" "PAPER_N=$n" "PAPER_MEASURED_CYCLES=$measured"; do
   [[ ${setting#*=} =~ ^[1-9][0-9]*$ ]] \
     || { echo "paper.sh: $setting: expected a whole number >= 1" >&2; exit 2; }
@@ -80,7 +85,10 @@ write_sweep() {
 }
 
 # Fig. 2 first: its omega = 1e-4 points are the longest, and each sweep runs longest first.
-sweeps=(fig2-3d fig2-2d fig1-3d fig1-2d)
+sweeps=()
+for name in fig2-3d fig2-2d fig1-3d fig1-2d; do
+  [[ " $dimensions " == *" ${name: -2:1} "* ]] && sweeps+=("$name")
+done
 echo "granrheo paper: ${#sweeps[@]} sweeps of $samples packings at N = $n," \
      "$measured measured cycles, into $out (logs in $out/<sweep>/logs)"
 for name in "${sweeps[@]}"; do
@@ -111,18 +119,20 @@ fit_each() {
       || { cat "$result.txt" >&2; exit 1; }
   done
 }
-for dim in 3 2; do
+for dim in $dimensions; do
   fit_each kelvin-voigt "$out/fig1-${dim}d" "kelvin-voigt-${dim}d"
   fit_each otsuki-hayakawa "$out/fig2-${dim}d" "otsuki-hayakawa-${dim}d"
   fit_each otsuki-hayakawa "$out/fig2-${dim}d" "otsuki-hayakawa-low-omega-${dim}d" \
     --max shear.omega=1e-3
 done
 
-# The grains: a 2D packing at gamma = 1 on the first rise, with its contact-force network.
-"$bin" run --quiet --overwrite --out "$out/snapshot-2d" --set system.dimension=2 \
-  --set system.phi=0.87 --set system.n="$n" --set shear.cycles=0.25 --set shear.transient_cycles=0 \
-  --set output.trajectory_every=785
 "$py" scripts/paper_figures.py "$out"
 mkdir -p "$out/figures"
-"$py" scripts/snapshot.py "$out/snapshot-2d/trajectory.xyz" --out "$out/figures/snapshot-2d.png"
+# The grains: a 2D packing at gamma = 1 on the first rise, with its contact-force network.
+if [[ " $dimensions " == *" 2 "* ]]; then
+  "$bin" run --quiet --overwrite --out "$out/snapshot-2d" --set system.dimension=2 \
+    --set system.phi=0.87 --set system.n="$n" --set shear.cycles=0.25 \
+    --set shear.transient_cycles=0 --set output.trajectory_every=785
+  "$py" scripts/snapshot.py "$out/snapshot-2d/trajectory.xyz" --out "$out/figures/snapshot-2d.png"
+fi
 echo "granrheo paper: finished in $(( $(date +%s) - start )) s; figures in $out/figures"
