@@ -30,8 +30,9 @@
 # PAPER_MEASURED_CYCLES (3, after 1 transient cycle), PAPER_JOBS (points at once, one thread
 # each; default: the number of cores), GRANRHEO_BIN (build/release/src/cli/granrheo), PACKINGS
 # (runs/packings: the prepared packings, shared with the other studies: granrheo sweep --packings),
-# PAPER_DIMENSIONS ("3 2": the systems to run; "3" runs, fits and draws the 3D half alone, the
-# directory the same, so a later run with both adds the 2D half).
+# PAPER_DIMENSIONS ("3 2": the systems whose sweeps and fits run; "3" or "2" alone leaves the
+# other half's sweeps as they are in the same directory, so a later run with both adds them; the
+# figures show every sweep the directory holds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${GRANRHEO_BIN:-build/release/src/cli/granrheo}
