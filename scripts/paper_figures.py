@@ -13,7 +13,7 @@ the per-packing fits RUNS_DIR/fit-<model>-<dim>d/seed*.json. Writes to RUNS_DIR/
   mean over its measured cycles) with a band of one standard error over the packings. Fig. 1
   shows S - S0, each packing's own residual stress S0 (its mean stress over the measured
   cycles) taken off before the mean: a single packing's S0 is larger than its whole response at
-  gamma0 = 1e-4, and the paper's ensemble average removes it.
+  gamma0 = 1e-4, and so is the mean S0 of 8 packings (docs/paper-reproduction.md).
 - fig3 and fig3-slow: the model's curves.
 - tables.md and tables.json: per dimension and frequency, as mean and standard error over the
   packings, G', G'', tan delta, G''/omega and I3/I1 (Fig. 1, from sweep.csv) and the plateau
