@@ -14,6 +14,16 @@ packing with P above --floor):
   Z_nr - Z_iso = B (phi - phi_J)^beta  phi_J from the free fit, Z_iso = 2 d (4 disks, 6 spheres);
                                        O'Hern et al. give beta = 1/2
 
+and, on every phi, the fraction of packings that are jammed:
+
+  f(phi) = (1 + erf((phi - phi_c) / (sqrt(2) w))) / 2
+                                       phi_c, w by maximum likelihood of the binomial counts:
+                                       phi_c is where half the packings jam, w the width of the
+                                       distribution of jamming points (O'Hern et al. define
+                                       phi_J as the peak of that distribution and find its
+                                       width to shrink with N); needs a phi at which some but
+                                       not all packings jam, NaN otherwise
+
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
 resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
 DIR/jamming-fit.json and the figure DIR/jamming.png (and .pdf), DIR the first one given.
@@ -83,6 +93,43 @@ def power_fit(phis, values, weights, phi_j_max):
     return best
 
 
+# log Phi(z) of the standard normal on a fine grid (math.erfc, accurate in the tails), read by
+# interpolation: numpy has no erf, and the likelihood grid below needs millions of values.
+_Z_GRID = np.linspace(-37.0, 37.0, 185001)
+_LOG_CDF = np.log(np.maximum([0.5 * math.erfc(-z / math.sqrt(2.0)) for z in _Z_GRID], 1e-300))
+
+
+def log_normal_cdf(z):
+    return np.interp(z, _Z_GRID, _LOG_CDF)
+
+
+def fraction_fit(phis, jammed, counts):
+    """phi_c, w maximising the binomial log-likelihood of `jammed` of `counts` packings jammed
+    at each phi under f = Phi((phi - phi_c) / w): a grid over phi_c and log w, refined twice
+    around the best cell. NaN, NaN when no phi is partly jammed (the likelihood then has no
+    maximum at a finite width)."""
+    partial = (jammed > 0) & (jammed < counts)
+    if not partial.any():
+        return math.nan, math.nan
+    span = phis.max() - phis.min()
+    low, high = phis.min(), phis.max()
+    log_w_low, log_w_high = math.log(1e-6), math.log(span)
+    best = None
+    for _ in range(3):
+        centres = np.linspace(low, high, 201)
+        widths = np.exp(np.linspace(log_w_low, log_w_high, 121))
+        z = (phis[None, None, :] - centres[:, None, None]) / widths[None, :, None]
+        log_likelihood = np.sum(jammed * log_normal_cdf(z)
+                                + (counts - jammed) * log_normal_cdf(-z), axis=2)
+        i, j = np.unravel_index(np.argmax(log_likelihood), log_likelihood.shape)
+        best = (float(centres[i]), float(widths[j]))
+        step_c = centres[1] - centres[0]
+        step_w = math.log(widths[1] / widths[0])
+        low, high = best[0] - 2 * step_c, best[0] + 2 * step_c
+        log_w_low, log_w_high = math.log(best[1]) - 2 * step_w, math.log(best[1]) + 2 * step_w
+    return best
+
+
 def fits(dimension, by_phi, floor):
     jammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] > floor)]
     unjammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] <= floor)]
@@ -105,8 +152,13 @@ def fits(dimension, by_phi, floor):
     if usable.sum() >= 2:
         beta, log_b = np.polyfit(np.log(phis[usable] - phi_j), np.log(excess[usable]), 1)
         b = math.exp(log_b)
+    all_phis = np.array(list(by_phi))
+    jammed_counts = np.array([int(np.sum(v[:, 0] > floor)) for v in by_phi.values()])
+    counts = np.array([len(v) for v in by_phi.values()])
+    phi_c, width = fraction_fit(all_phis, jammed_counts, counts)
     return {"phi_J": phi_j, "A": a, "alpha": alpha, "phi_J_linear": phi_j_linear,
             "A_linear": slope, "beta": beta, "B": b, "Z_iso": z_iso,
+            "phi_c_fraction": phi_c, "width_fraction": width,
             "phis_fitted": jammed, "phis_unjammed": unjammed}
 
 
@@ -134,7 +186,8 @@ def main(argv=None):
             draws.append(fits(dimension, resampled, args.floor))
         except SystemExit:
             continue
-    for key in ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B"):
+    for key in ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B",
+                "phi_c_fraction", "width_fraction"):
         values = np.array([d[key] for d in draws if math.isfinite(d[key])])
         result[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
     result["bootstrap"] = len(draws)
@@ -153,7 +206,8 @@ def main(argv=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    figure, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    figure, (left, right, fraction) = plt.subplots(1, 3, figsize=(13, 3.6),
+                                                   constrained_layout=True)
     rows = [r for r in result["table"] if r["phi"] > result["phi_J"]]
     x = np.array([r["phi"] - result["phi_J"] for r in rows])
     left.errorbar(x, [r["P_mean"] for r in rows], yerr=[r["P_sem"] for r in rows], fmt="o",
@@ -178,6 +232,28 @@ def main(argv=None):
     right.set_yscale("log")
     right.set_xlabel(r"$\phi - \phi_J$")
     right.set_ylabel(r"$Z - Z_{iso}$")
+    table_phis = np.array([r["phi"] for r in result["table"]])
+    fraction.plot(table_phis, [r["jammed"] / r["packings"] for r in result["table"]], "o",
+                  markersize=3, label="jammed packings")
+    if math.isfinite(result["phi_c_fraction"]):
+        grid = np.linspace(table_phis.min(), table_phis.max(), 4000)
+        z = (grid - result["phi_c_fraction"]) / result["width_fraction"]
+        fraction.plot(grid, np.exp(log_normal_cdf(z)), "-",
+                      label=rf"$\phi_c = {result['phi_c_fraction']:.4f} \pm "
+                            rf"{result['phi_c_fraction_stderr']:.4f}$")
+        fraction.legend(fontsize="small")
+    # Zoomed on the transition: from the densest phi with no packing jammed to the loosest with
+    # every packing jammed.
+    fractions = np.array([r["jammed"] / r["packings"] for r in result["table"]])
+    below = table_phis[(fractions == 0) & (table_phis < table_phis[fractions > 0].min())] \
+        if (fractions > 0).any() else table_phis
+    above = table_phis[(fractions == 1) & (table_phis > table_phis[fractions < 1].max())] \
+        if (fractions < 1).any() else table_phis
+    if below.size and above.size:
+        pad = 0.2 * (above.min() - below.max())
+        fraction.set_xlim(below.max() - pad, above.min() + pad)
+    fraction.set_xlabel(r"$\phi$")
+    fraction.set_ylabel("fraction jammed")
     figure.suptitle(rf"$\phi_J = {result['phi_J']:.4f} \pm {result['phi_J_stderr']:.4f}$"
                     f" ({dimension}D, {max(result['packings'].values())} packings per $\\phi$)")
     figure.savefig(root / "jamming.png", dpi=120)
@@ -187,7 +263,10 @@ def main(argv=None):
               f"alpha = {result['alpha']:.3f} +- {result['alpha_stderr']:.3f}; "
               f"alpha = 1: phi_J = {result['phi_J_linear']:.5f} +- "
               f"{result['phi_J_linear_stderr']:.5f}; beta = {result['beta']:.3f} +- "
-              f"{result['beta_stderr']:.3f} ({result['bootstrap']} bootstrap resamplings)")
+              f"{result['beta_stderr']:.3f}; half jammed at phi_c = "
+              f"{result['phi_c_fraction']:.5f} +- {result['phi_c_fraction_stderr']:.5f}, width "
+              f"{result['width_fraction']:.5f} +- {result['width_fraction_stderr']:.5f} "
+              f"({result['bootstrap']} bootstrap resamplings)")
         print("phi      packings jammed  P_mean       P_sem        Z_nr    Z_nr_sem")
         for r in result["table"]:
             print(f"{r['phi']:<8} {r['packings']:>8} {r['jammed']:>6}  {r['P_mean']:<12.4e} "
