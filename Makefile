@@ -82,8 +82,8 @@ friction-jamming: build
 	bash scripts/friction_jamming.sh
 	/usr/bin/python3 scripts/friction_jamming.py runs/friction-jamming docs/figures/friction-jamming.png
 
-# Linear modulus, softening strain and flow-curve scaling across jamming (docs/rheology.md);
-# resumes.
+# Linear modulus, softening strain and flow-curve scaling across jamming, 3D and 2D
+# (docs/rheology.md), with phi_J from make jamming's fits; resumes.
 rheology: build
 	bash scripts/rheology.sh
 

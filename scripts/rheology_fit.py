@@ -33,7 +33,8 @@
       rates within 0.25 of 2 (the regime needs rate << |dphi|^(y_phi/y_gamma) = |dphi|^(5/2),
       which the phi close to phi_J do not reach).
 
-phi_J (--phi-j, with --phi-j-stderr) is docs/jamming.md's, drawn from a normal distribution in
+phi_J and its standard error are read from a fit of scripts/jamming_fit.py (--jamming FILE, its
+jamming-fit.json; or given by --phi-j and --phi-j-stderr), drawn from a normal distribution in
 each bootstrap resampling, so that its uncertainty enters every exponent. Which phi are above or
 below phi_J, nearest to it, linear, at their yield plateau or in the Bagnold regime is decided
 once, on all the data and the given phi_J, and held in every resampling, so that each exponent
@@ -56,8 +57,6 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import sweep_table  # noqa: E402  (the one reader of a collected sweep)
-
-PHI_J, PHI_J_STDERR = 0.6420, 0.0004  # docs/jamming.md, 3D, N = 4000, 8 packings per phi
 
 LINEAR_I3_I1 = 1e-3  # the largest mean I3/I1 at which the smallest gamma0 counts as linear
 
@@ -703,11 +702,22 @@ def main(argv=None):
     parser.add_argument("dirs", metavar="DIR", nargs="+", help="collected granrheo sweep dirs")
     parser.add_argument("--low", metavar="DIR",
                         help="amplitude: a sweep of the same points at a lower omega")
-    parser.add_argument("--phi-j", type=float, default=PHI_J)
-    parser.add_argument("--phi-j-stderr", type=float, default=PHI_J_STDERR)
+    parser.add_argument("--jamming", metavar="FILE",
+                        help="the jamming-fit.json of scripts/jamming_fit.py: phi_J and its error")
+    parser.add_argument("--phi-j", type=float, help="phi_J, instead of --jamming")
+    parser.add_argument("--phi-j-stderr", type=float, default=0.0,
+                        help="with --phi-j: its standard error (default 0)")
     parser.add_argument("--bootstrap", type=int, default=200)
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
+    if (args.jamming is None) == (args.phi_j is None):
+        parser.error("give phi_J by --jamming FILE or by --phi-j, one of the two")
+    if args.jamming is not None:
+        try:
+            fit = json.loads(pathlib.Path(args.jamming).read_text())
+            args.phi_j, args.phi_j_stderr = float(fit["phi_J"]), float(fit["phi_J_stderr"])
+        except (OSError, ValueError, KeyError) as error:
+            parser.error(f"--jamming {args.jamming}: not a jamming fit ({error})")
     rng = np.random.default_rng(1)
     (amplitude if args.kind == "amplitude" else flow)(args, rng)
 
