@@ -21,8 +21,16 @@ and, on every phi, the fraction of packings that are jammed:
                                        phi_c is where half the packings jam, w the width of the
                                        distribution of jamming points (O'Hern et al. define
                                        phi_J as the peak of that distribution and find its
-                                       width to shrink with N); needs a phi at which some but
-                                       not all packings jam, NaN otherwise
+                                       width to shrink with N). Both need two phi at which some
+                                       but not all packings jam (with one, the likelihood is
+                                       highest as w -> 0 with phi_c on that phi); with fewer, or
+                                       a best fit on the edge of the search (phi_c outside the
+                                       phi done, w below 1e-6 or above their span), both are
+                                       NaN (null in the JSON)
+
+A packing is jammed when its P is above --floor (1e-7). FIRE stops at a residual force of 1e-10,
+which leaves unjammed packings with P of 1e-14 to 3e-9; jammed ones at the smallest Delta phi
+run have P of 3e-5 and more, so the floor sits in a gap of four decades.
 
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
 resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
@@ -51,18 +59,10 @@ def read_packings(roots):
     by_phi = {}
     for root in roots:
         rows = sweep_table.done_points(root)
-        try:
-            description = json.loads((root / "sweep.json").read_text())
-        except (OSError, ValueError) as error:
-            fail(f"{root}: not a collected sweep ({error})")
         for column in ("system.phi", "P_mean", "Z_nr_mean"):
             if rows and column not in rows[0]:
                 fail(f"{root}/sweep.csv has no column {column}: a sweep over system.phi at rest?")
-        dimension = 3
-        for line in description.get("base_config", "").splitlines():
-            if line.strip().startswith("dimension"):
-                dimension = int(line.split("=")[1])
-        dimensions.add(dimension)
+        dimensions.add(sweep_table.dimension(root))
         # By seed: the sweeps share the packing store, so the same (phi, seed) in two of them
         # is the same packing, to be counted once (the later sweep's point).
         for row in rows:
@@ -109,19 +109,21 @@ def fraction_fit(phis, jammed, counts):
     around the best cell. NaN, NaN when no phi is partly jammed (the likelihood then has no
     maximum at a finite width)."""
     partial = (jammed > 0) & (jammed < counts)
-    if not partial.any():
+    if partial.sum() < 2:
         return math.nan, math.nan
     span = phis.max() - phis.min()
     low, high = phis.min(), phis.max()
     log_w_low, log_w_high = math.log(1e-6), math.log(span)
     best = None
-    for _ in range(3):
+    for search in range(3):
         centres = np.linspace(low, high, 201)
         widths = np.exp(np.linspace(log_w_low, log_w_high, 121))
         z = (phis[None, None, :] - centres[:, None, None]) / widths[None, :, None]
         log_likelihood = np.sum(jammed * log_normal_cdf(z)
                                 + (counts - jammed) * log_normal_cdf(-z), axis=2)
         i, j = np.unravel_index(np.argmax(log_likelihood), log_likelihood.shape)
+        if search == 0 and (i in (0, len(centres) - 1) or j in (0, len(widths) - 1)):
+            return math.nan, math.nan  # the maximum is on the edge: not determined by the data
         best = (float(centres[i]), float(widths[j]))
         step_c = centres[1] - centres[0]
         step_w = math.log(widths[1] / widths[0])
@@ -166,8 +168,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dirs", metavar="DIR", nargs="+",
                         help="granrheo sweep directories (collected), merged")
-    parser.add_argument("--floor", type=float, default=1e-9,
-                        help="a packing with P above this is jammed (default 1e-9)")
+    parser.add_argument("--floor", type=float, default=1e-7,
+                        help="a packing with P above this is jammed (default 1e-7)")
     parser.add_argument("--bootstrap", type=int, default=200,
                         help="bootstrap resamplings of the packings (default 200)")
     parser.add_argument("--quiet", action="store_true")
@@ -190,7 +192,11 @@ def main(argv=None):
                 "phi_c_fraction", "width_fraction"):
         values = np.array([d[key] for d in draws if math.isfinite(d[key])])
         result[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
+        result[key + "_draws"] = len(values)  # the resamplings in which it could be fitted
     result["bootstrap"] = len(draws)
+    result["dimension"] = dimension
+    result["dirs"] = [str(r) for r in roots]
+    result["floor"] = args.floor
     result["packings"] = {str(phi): int(len(v)) for phi, v in by_phi.items()}
     result["table"] = [{"phi": phi, "packings": int(len(v)),
                         "jammed": int(np.sum(v[:, 0] > args.floor)),
@@ -201,7 +207,8 @@ def main(argv=None):
                         "Z_nr_sem": float(v[:, 1].std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
                         else math.nan}
                        for phi, v in by_phi.items()]
-    (root / "jamming-fit.json").write_text(json.dumps(result, indent=2) + "\n")
+    (root / "jamming-fit.json").write_text(
+        json.dumps(sweep_table.finite_or_none(result), indent=2, allow_nan=False) + "\n")
 
     import matplotlib
     matplotlib.use("Agg")
@@ -265,7 +272,7 @@ def main(argv=None):
               f"{result['phi_J_linear_stderr']:.5f}; beta = {result['beta']:.3f} +- "
               f"{result['beta_stderr']:.3f}; half jammed at phi_c = "
               f"{result['phi_c_fraction']:.5f} +- {result['phi_c_fraction_stderr']:.5f}, width "
-              f"{result['width_fraction']:.5f} +- {result['width_fraction_stderr']:.5f} "
+              f"{result['width_fraction']:.3g} +- {result['width_fraction_stderr']:.3g} "
               f"({result['bootstrap']} bootstrap resamplings)")
         print("phi      packings jammed  P_mean       P_sem        Z_nr    Z_nr_sem")
         for r in result["table"]:

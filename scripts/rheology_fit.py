@@ -683,7 +683,9 @@ def draw_flow(figure, table, means, result, phi_j):
 
 
 def finish(root, kind, result, lines, args, draw):
-    (root / f"rheology-{kind}.json").write_text(json.dumps(result, indent=2) + "\n")
+    result["jamming_fit"] = args.jamming  # where phi_J came from (None: --phi-j)
+    (root / f"rheology-{kind}.json").write_text(
+        json.dumps(sweep_table.finite_or_none(result), indent=2, allow_nan=False) + "\n")
     (root / f"rheology-{kind}.md").write_text("\n".join(lines) + "\n")
     import matplotlib
     matplotlib.use("Agg")
@@ -705,7 +707,7 @@ def main(argv=None):
     parser.add_argument("--jamming", metavar="FILE",
                         help="the jamming-fit.json of scripts/jamming_fit.py: phi_J and its error")
     parser.add_argument("--phi-j", type=float, help="phi_J, instead of --jamming")
-    parser.add_argument("--phi-j-stderr", type=float, default=0.0,
+    parser.add_argument("--phi-j-stderr", type=float,
                         help="with --phi-j: its standard error (default 0)")
     parser.add_argument("--bootstrap", type=int, default=200)
     parser.add_argument("--quiet", action="store_true")
@@ -713,11 +715,24 @@ def main(argv=None):
     if (args.jamming is None) == (args.phi_j is None):
         parser.error("give phi_J by --jamming FILE or by --phi-j, one of the two")
     if args.jamming is not None:
+        if args.phi_j_stderr is not None:
+            parser.error("--phi-j-stderr goes with --phi-j; --jamming gives its own error")
         try:
             fit = json.loads(pathlib.Path(args.jamming).read_text())
             args.phi_j, args.phi_j_stderr = float(fit["phi_J"]), float(fit["phi_J_stderr"])
-        except (OSError, ValueError, KeyError) as error:
-            parser.error(f"--jamming {args.jamming}: not a jamming fit ({error})")
+            fit_dimension = int(fit["dimension"])
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            parser.error(f"--jamming {args.jamming}: not a jamming fit ({error!r})")
+        for root in args.dirs + ([args.low] if args.low else []):
+            if sweep_table.dimension(root) != fit_dimension:
+                parser.error(f"--jamming {args.jamming} is a {fit_dimension}D fit; {root} is a "
+                             f"{sweep_table.dimension(root)}D sweep")
+    elif args.phi_j_stderr is None:
+        args.phi_j_stderr = 0.0
+    if not (math.isfinite(args.phi_j) and math.isfinite(args.phi_j_stderr)
+            and args.phi_j_stderr >= 0):
+        parser.error(f"phi_J = {args.phi_j} +- {args.phi_j_stderr}: not a finite value with a "
+                     "finite, non-negative error")
     rng = np.random.default_rng(1)
     (amplitude if args.kind == "amplitude" else flow)(args, rng)
 

@@ -17,9 +17,11 @@ place (copied, mounted elsewhere) still finds its points.
 
 import argparse
 import csv
+import json
 import math
 import pathlib
 import sys
+import tomllib
 
 
 def fail(message):
@@ -46,6 +48,31 @@ def read_points(sweep_dir):
     for row in rows:
         row["dir"] = root / "points" / row["name"]
     return rows
+
+
+def base_config(sweep_dir):
+    """The resolved configuration every point of the sweep starts from (sweep.json's
+    base_config), as a dict."""
+    root = pathlib.Path(sweep_dir)
+    try:
+        return tomllib.loads(json.loads((root / "sweep.json").read_text())["base_config"])
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        fail(f"{root}: not a collected sweep ({error})")
+
+
+def dimension(sweep_dir):
+    return int(base_config(sweep_dir)["system"]["dimension"])
+
+
+def finite_or_none(value):
+    """For JSON: NaN and infinities, which strict JSON has no word for, become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {key: finite_or_none(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(item) for item in value]
+    return value
 
 
 def done_points(sweep_dir):
