@@ -22,8 +22,9 @@ struct ExitStatus {
 // Starts `argv` (argv[0] the executable's path) with stdin from /dev/null and stdout and stderr
 // appended to `log`. The child gets its own process group, so that a terminal's Ctrl-C reaches
 // only the parent, which forwards the stop (SIGUSR1: cli/signals.hpp); and it gets SIGUSR1 when
-// the parent dies. Throws std::runtime_error when the
-// process cannot be created.
+// the parent dies. Throws std::runtime_error when the process cannot be created; when it is
+// created but argv[0] cannot be executed, the child writes a line saying so to `log` and exits
+// with code 127.
 pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log);
 
 // The child's exit status once it has ended; nullopt while it runs.

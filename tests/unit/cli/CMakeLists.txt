@@ -26,3 +26,5 @@ granrheo_add_test(test_cli_prepare unit SOURCES prepare_cli_test.cpp)
 target_compile_definitions(test_cli_prepare PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
 target_link_libraries(test_cli_prepare PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_prepare granrheo)
+
+granrheo_add_test(test_child_process unit SOURCES child_process_test.cpp LIBS granrheo::cli)
