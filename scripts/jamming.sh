@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The jamming point of the paper's mixture (docs/jamming.md): P and Z at rest against phi,
 # 8 packings per phi, from the sweeps of studies/jamming/ (each resumed where an earlier run left
-# it): 3D at N = 4000 (phi-j-3d.toml with phi-j-3d-near.toml, close above phi_J, fitted
-# together), 3D at N = 16000 (phi-j-3d-16000.toml) and 2D at N = 4000 (phi-j-2d.toml); then the
-# fits of scripts/jamming_fit.py and the figures docs/figures/jamming-{3d,3d-16000,2d}.png.
+# it): 3D at N = 4000 (phi-j-3d.toml with phi-j-3d-near.toml, close to phi_J, fitted together),
+# 2D at N = 4000 (phi-j-2d.toml with phi-j-2d-near.toml) and 3D at N = 16000
+# (phi-j-3d-16000.toml, the longest); then the fits of scripts/jamming_fit.py, whose
+# jamming-fit.json in phi-j-3d/ and phi-j-2d/ give make rheology its phi_J, and the figures
+# docs/figures/jamming-{3d,2d,3d-16000}.png.
 # Prints the wall time.
 #
 # Environment: JAMMING_DIR (runs/jamming), GRANRHEO_BIN (build/release/src/cli/granrheo),
@@ -16,15 +18,15 @@ out=${JAMMING_DIR:-runs/jamming}
 start=$(date +%s)
 jobs=()
 [ -n "${JOBS:-}" ] && jobs=(--jobs "$JOBS")
-for study in phi-j-3d phi-j-3d-near phi-j-2d phi-j-3d-16000; do
+for study in phi-j-3d phi-j-3d-near phi-j-2d phi-j-2d-near phi-j-3d-16000; do
   "$bin" sweep "studies/jamming/$study.toml" --out "$out/$study" \
     --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
 done
 mkdir -p docs/figures
-/usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d" "$out/phi-j-3d-near"
-cp "$out/phi-j-3d/jamming.png" docs/figures/jamming-3d.png
-for study in phi-j-3d-16000 phi-j-2d; do
-  /usr/bin/python3 scripts/jamming_fit.py "$out/$study"
-  cp "$out/$study/jamming.png" "docs/figures/jamming-${study#phi-j-}.png"
+for d in 3d 2d; do
+  /usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-$d" "$out/phi-j-$d-near"
+  cp "$out/phi-j-$d/jamming.png" "docs/figures/jamming-$d.png"
 done
+/usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d-16000"
+cp "$out/phi-j-3d-16000/jamming.png" docs/figures/jamming-3d-16000.png
 echo "make jamming: $(($(date +%s) - start)) s"

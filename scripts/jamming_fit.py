@@ -28,9 +28,14 @@ and, on every phi, the fraction of packings that are jammed:
                                        phi done, w below 1e-6 or above their span), both are
                                        NaN (null in the JSON)
 
+The three power laws are also fitted over narrower ranges, the jammed phi up to each one from the
+fourth on, to show whether the exponents move towards O'Hern et al.'s as the range closes in on
+phi_J (the "by_range" table).
+
 A packing is jammed when its P is above --floor (1e-7). FIRE stops at a residual force of 1e-10,
-which leaves unjammed packings with P of 1e-14 to 3e-9; jammed ones at the smallest Delta phi
-run have P of 3e-5 and more, so the floor sits in a gap of four decades.
+which leaves unjammed packings with P below 1e-8 (studies/jamming/, 3D and 2D); the jammed ones
+closest to their jamming point have P of 5e-6 and more, so the floor sits in a gap of more than
+two decades.
 
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
 resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
@@ -77,20 +82,20 @@ def read_packings(roots):
 
 def power_fit(phis, values, weights, phi_j_max):
     """phi_J, A, alpha minimising the weighted squares of log P - log A - alpha log(phi - phi_J)
-    (a scan of phi_J, the rest by linear least squares at each), and the residual."""
-    best = None
+    (a scan of phi_J, the rest by weighted linear least squares at each, in closed form for the
+    whole scan at once), and the residual."""
     span = phis.max() - phis.min()
     grid = np.linspace(phi_j_max - 3 * span, phi_j_max - 1e-6, 3000)
-    for phi_j in grid:
-        x = np.log(phis - phi_j)
-        y = np.log(values)
-        w = weights
-        X = np.vstack([np.ones_like(x), x]).T * w[:, None]
-        coefficients, *_ = np.linalg.lstsq(X, y * w, rcond=None)
-        residual = float(np.sum((X @ coefficients - y * w) ** 2))
-        if best is None or residual < best[3]:
-            best = (phi_j, math.exp(coefficients[0]), coefficients[1], residual)
-    return best
+    x = np.log(phis[None, :] - grid[:, None])
+    y = np.log(values)[None, :]
+    w = (weights ** 2)[None, :]
+    sw, sx, sy = w.sum(axis=1), (w * x).sum(axis=1), (w * y).sum(axis=1)
+    sxx, sxy = (w * x * x).sum(axis=1), (w * x * y).sum(axis=1)
+    slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx)
+    intercept = (sy - slope * sx) / sw
+    residual = (w * (y - intercept[:, None] - slope[:, None] * x) ** 2).sum(axis=1)
+    k = int(np.argmin(residual))
+    return float(grid[k]), math.exp(intercept[k]), float(slope[k]), float(residual[k])
 
 
 # log Phi(z) of the standard normal on a fine grid (math.erfc, accurate in the tails), read by
@@ -132,8 +137,10 @@ def fraction_fit(phis, jammed, counts):
     return best
 
 
-def fits(dimension, by_phi, floor):
-    jammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] > floor)]
+def fits(dimension, by_phi, floor, max_phi=math.inf, fraction=True):
+    """The fits of the docstring; the power laws over the jammed phi up to max_phi, the jammed
+    fraction (unless fraction is False) over every phi."""
+    jammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] > floor) and phi <= max_phi]
     unjammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] <= floor)]
     if len(jammed) < 3:
         fail(f"{len(jammed)} values of phi with every packing jammed (P > {floor}); need 3")
@@ -154,10 +161,12 @@ def fits(dimension, by_phi, floor):
     if usable.sum() >= 2:
         beta, log_b = np.polyfit(np.log(phis[usable] - phi_j), np.log(excess[usable]), 1)
         b = math.exp(log_b)
-    all_phis = np.array(list(by_phi))
-    jammed_counts = np.array([int(np.sum(v[:, 0] > floor)) for v in by_phi.values()])
-    counts = np.array([len(v) for v in by_phi.values()])
-    phi_c, width = fraction_fit(all_phis, jammed_counts, counts)
+    phi_c = width = math.nan
+    if fraction:
+        all_phis = np.array(list(by_phi))
+        jammed_counts = np.array([int(np.sum(v[:, 0] > floor)) for v in by_phi.values()])
+        counts = np.array([len(v) for v in by_phi.values()])
+        phi_c, width = fraction_fit(all_phis, jammed_counts, counts)
     return {"phi_J": phi_j, "A": a, "alpha": alpha, "phi_J_linear": phi_j_linear,
             "A_linear": slope, "beta": beta, "B": b, "Z_iso": z_iso,
             "phi_c_fraction": phi_c, "width_fraction": width,
@@ -180,19 +189,37 @@ def main(argv=None):
     if not by_phi:
         fail(f"{root}: no point is done")
     result = fits(dimension, by_phi, args.floor)
+    # The same power laws over narrower ranges, phi_J up to each jammed phi from the fourth on:
+    # whether the exponents move towards O'Hern et al.'s as the range closes in on phi_J.
+    bounds = result["phis_fitted"][3:-1]
+    ranges = [fits(dimension, by_phi, args.floor, bound, fraction=False) for bound in bounds]
     rng = np.random.default_rng(1)
-    draws = []
+    draws, range_draws = [], [[] for _ in bounds]
     for _ in range(args.bootstrap):
         resampled = {phi: v[rng.integers(0, len(v), len(v))] for phi, v in by_phi.items()}
         try:
             draws.append(fits(dimension, resampled, args.floor))
+            for k, bound in enumerate(bounds):
+                range_draws[k].append(fits(dimension, resampled, args.floor, bound,
+                                           fraction=False))
         except SystemExit:
             continue
-    for key in ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B",
-                "phi_c_fraction", "width_fraction"):
-        values = np.array([d[key] for d in draws if math.isfinite(d[key])])
-        result[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
-        result[key + "_draws"] = len(values)  # the resamplings in which it could be fitted
+
+    def add_errors(target, samples, keys):
+        for key in keys:
+            values = np.array([d[key] for d in samples if math.isfinite(d[key])])
+            target[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
+            target[key + "_draws"] = len(values)  # the resamplings in which it could be fitted
+
+    add_errors(result, draws, ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B",
+                               "phi_c_fraction", "width_fraction"))
+    for fit, samples in zip(ranges, range_draws):
+        add_errors(fit, samples, ("phi_J", "alpha", "phi_J_linear", "beta"))
+    result["by_range"] = [{"max_phi": bound, "phis": len(fit["phis_fitted"]),
+                           **{key: fit[key] for key in fit
+                              if key.split("_stderr")[0].split("_draws")[0]
+                              in ("phi_J", "alpha", "phi_J_linear", "beta")}}
+                          for bound, fit in zip(bounds, ranges)]
     result["bootstrap"] = len(draws)
     result["dimension"] = dimension
     result["dirs"] = [str(r) for r in roots]
@@ -274,6 +301,13 @@ def main(argv=None):
               f"{result['phi_c_fraction']:.5f} +- {result['phi_c_fraction_stderr']:.5f}, width "
               f"{result['width_fraction']:.3g} +- {result['width_fraction_stderr']:.3g} "
               f"({result['bootstrap']} bootstrap resamplings)")
+        print("fitted up to phi  phis  phi_J                alpha            "
+              "phi_J (alpha = 1)    beta")
+        for r in result["by_range"]:
+            print(f"{r['max_phi']:<16g} {r['phis']:>5}  {r['phi_J']:.5f} +- "
+                  f"{r['phi_J_stderr']:.5f}  {r['alpha']:.3f} +- {r['alpha_stderr']:.3f}  "
+                  f"{r['phi_J_linear']:.5f} +- {r['phi_J_linear_stderr']:.5f}  "
+                  f"{r['beta']:.3f} +- {r['beta_stderr']:.3f}")
         print("phi      packings jammed  P_mean       P_sem        Z_nr    Z_nr_sem")
         for r in result["table"]:
             print(f"{r['phi']:<8} {r['packings']:>8} {r['jammed']:>6}  {r['P_mean']:<12.4e} "
