@@ -34,7 +34,7 @@ phi_J (the "by_range" table).
 
 A packing is jammed when its P is above --floor (1e-7). FIRE stops at a residual force of 1e-10,
 which leaves unjammed packings with P below 1e-8 (studies/jamming/, 3D and 2D); the jammed ones
-closest to their jamming point have P of 5e-6 and more, so the floor sits in a gap of more than
+closest to their jamming point have P of 2e-6 and more, so the floor sits in a gap of more than
 two decades.
 
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
