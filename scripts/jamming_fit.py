@@ -242,11 +242,18 @@ def main(argv=None):
     import matplotlib.pyplot as plt
     figure, (left, right, fraction) = plt.subplots(1, 3, figsize=(13, 3.6),
                                                    constrained_layout=True)
+    # In colour the phi the power laws are fitted on (every packing jammed); in grey the partly
+    # jammed ones above phi_J, shown but not fitted.
     rows = [r for r in result["table"] if r["phi"] > result["phi_J"]]
     x = np.array([r["phi"] - result["phi_J"] for r in rows])
-    left.errorbar(x, [r["P_mean"] for r in rows], yerr=[r["P_sem"] for r in rows], fmt="o",
-                  markersize=3, capsize=2, label="DEM, mean over packings")
-    grid = np.geomspace(x.min(), x.max(), 50)
+    fitted = np.array([r["phi"] in result["phis_fitted"] for r in rows])
+    for chosen, colour, label in ((fitted, "C0", "DEM, mean over packings"),
+                                  (~fitted, "0.6", "partly jammed, not fitted")):
+        if chosen.any():
+            left.errorbar(x[chosen], np.array([r["P_mean"] for r in rows])[chosen],
+                          yerr=np.array([r["P_sem"] for r in rows])[chosen], fmt="o",
+                          markersize=3, capsize=2, color=colour, label=label)
+    grid = np.geomspace(x[fitted].min(), x[fitted].max(), 50)
     left.plot(grid, result["A"] * grid ** result["alpha"], "-",
               label=rf"$\alpha = {result['alpha']:.3f} \pm {result['alpha_stderr']:.3f}$")
     left.set_xscale("log")
@@ -255,9 +262,12 @@ def main(argv=None):
     left.set_ylabel("$P$")
     left.legend(fontsize="small")
     excess = np.array([r["Z_nr_mean"] - result["Z_iso"] for r in rows])
-    keep = excess > 0
-    right.errorbar(x[keep], excess[keep], yerr=np.array([r["Z_nr_sem"] for r in rows])[keep],
-                   fmt="o", markersize=3, capsize=2)
+    z_sem = np.array([r["Z_nr_sem"] for r in rows])
+    for chosen, colour in ((fitted, "C0"), (~fitted, "0.6")):
+        keep = (excess > 0) & chosen
+        if keep.any():
+            right.errorbar(x[keep], excess[keep], yerr=z_sem[keep], fmt="o", markersize=3,
+                           capsize=2, color=colour)
     if math.isfinite(result["beta"]):
         right.plot(grid, result["B"] * grid ** result["beta"], "-",
                    label=rf"$\beta = {result['beta']:.3f} \pm {result['beta_stderr']:.3f}$")
