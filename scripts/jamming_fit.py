@@ -28,7 +28,9 @@ and, on every phi, the fraction of packings that are jammed:
                                        phi done, w below 1e-6 or above their span), both are
                                        NaN (null in the JSON)
 
-The three power laws are also fitted over narrower ranges, the jammed phi up to each one from the
+alpha and beta are fitted again with phi_J held at phi_c (alpha_at_phi_c, beta_at_phi_c): phi_c
+makes no assumption on how P grows, while a phi_J fitted together with alpha trades the one
+against the other. The power laws are also fitted over narrower ranges, the jammed phi up to each one from the
 fourth on, to show whether the exponents move towards O'Hern et al.'s as the range closes in on
 phi_J (the "by_range" table).
 
@@ -137,9 +139,9 @@ def fraction_fit(phis, jammed, counts):
     return best
 
 
-def fits(dimension, by_phi, floor, max_phi=math.inf, fraction=True):
+def fits(dimension, by_phi, floor, max_phi=math.inf, phi_c=None):
     """The fits of the docstring; the power laws over the jammed phi up to max_phi, the jammed
-    fraction (unless fraction is False) over every phi."""
+    fraction over every phi (or, given phi_c, that midpoint as it is)."""
     jammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] > floor) and phi <= max_phi]
     unjammed = [phi for phi, v in by_phi.items() if np.all(v[:, 0] <= floor)]
     if len(jammed) < 3:
@@ -161,15 +163,28 @@ def fits(dimension, by_phi, floor, max_phi=math.inf, fraction=True):
     if usable.sum() >= 2:
         beta, log_b = np.polyfit(np.log(phis[usable] - phi_j), np.log(excess[usable]), 1)
         b = math.exp(log_b)
-    phi_c = width = math.nan
-    if fraction:
+    width = math.nan
+    if phi_c is None:
         all_phis = np.array(list(by_phi))
         jammed_counts = np.array([int(np.sum(v[:, 0] > floor)) for v in by_phi.values()])
         counts = np.array([len(v) for v in by_phi.values()])
         phi_c, width = fraction_fit(all_phis, jammed_counts, counts)
+    # The exponents again with phi_J held at the jammed fraction's midpoint, found without any
+    # assumption on how P grows: a phi_J fitted together with alpha trades the one against the
+    # other (a lower phi_J makes alpha larger).
+    alpha_c = beta_c = math.nan
+    above = phis > phi_c if math.isfinite(phi_c) else np.zeros_like(phis, dtype=bool)
+    if above.sum() >= 2:
+        alpha_c = float(np.polyfit(np.log(phis[above] - phi_c), np.log(p[above]), 1,
+                                   w=weights[above])[0])
+        usable = above & (excess > 0)
+        if usable.sum() >= 2:
+            beta_c = float(np.polyfit(np.log(phis[usable] - phi_c), np.log(excess[usable]),
+                                      1)[0])
     return {"phi_J": phi_j, "A": a, "alpha": alpha, "phi_J_linear": phi_j_linear,
             "A_linear": slope, "beta": beta, "B": b, "Z_iso": z_iso,
             "phi_c_fraction": phi_c, "width_fraction": width,
+            "alpha_at_phi_c": alpha_c, "beta_at_phi_c": beta_c,
             "phis_fitted": jammed, "phis_unjammed": unjammed}
 
 
@@ -192,16 +207,18 @@ def main(argv=None):
     # The same power laws over narrower ranges, phi_J up to each jammed phi from the fourth on:
     # whether the exponents move towards O'Hern et al.'s as the range closes in on phi_J.
     bounds = result["phis_fitted"][3:-1]
-    ranges = [fits(dimension, by_phi, args.floor, bound, fraction=False) for bound in bounds]
+    ranges = [fits(dimension, by_phi, args.floor, bound, result["phi_c_fraction"])
+              for bound in bounds]
     rng = np.random.default_rng(1)
     draws, range_draws = [], [[] for _ in bounds]
     for _ in range(args.bootstrap):
         resampled = {phi: v[rng.integers(0, len(v), len(v))] for phi, v in by_phi.items()}
         try:
-            draws.append(fits(dimension, resampled, args.floor))
+            draw = fits(dimension, resampled, args.floor)
+            draws.append(draw)
             for k, bound in enumerate(bounds):
                 range_draws[k].append(fits(dimension, resampled, args.floor, bound,
-                                           fraction=False))
+                                           draw["phi_c_fraction"]))
         except SystemExit:
             continue
 
@@ -211,14 +228,15 @@ def main(argv=None):
             target[key + "_stderr"] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
             target[key + "_draws"] = len(values)  # the resamplings in which it could be fitted
 
+    range_keys = ("phi_J", "alpha", "phi_J_linear", "beta", "alpha_at_phi_c", "beta_at_phi_c")
     add_errors(result, draws, ("phi_J", "alpha", "phi_J_linear", "A_linear", "beta", "A", "B",
-                               "phi_c_fraction", "width_fraction"))
+                               "phi_c_fraction", "width_fraction", "alpha_at_phi_c",
+                               "beta_at_phi_c"))
     for fit, samples in zip(ranges, range_draws):
-        add_errors(fit, samples, ("phi_J", "alpha", "phi_J_linear", "beta"))
+        add_errors(fit, samples, range_keys)
     result["by_range"] = [{"max_phi": bound, "phis": len(fit["phis_fitted"]),
                            **{key: fit[key] for key in fit
-                              if key.split("_stderr")[0].split("_draws")[0]
-                              in ("phi_J", "alpha", "phi_J_linear", "beta")}}
+                              if key.split("_stderr")[0].split("_draws")[0] in range_keys}}
                           for bound, fit in zip(bounds, ranges)]
     result["bootstrap"] = len(draws)
     result["dimension"] = dimension
@@ -311,13 +329,19 @@ def main(argv=None):
               f"{result['phi_c_fraction']:.5f} +- {result['phi_c_fraction_stderr']:.5f}, width "
               f"{result['width_fraction']:.3g} +- {result['width_fraction_stderr']:.3g} "
               f"({result['bootstrap']} bootstrap resamplings)")
+        print(f"from phi_c: alpha = {result['alpha_at_phi_c']:.3f} +- "
+              f"{result['alpha_at_phi_c_stderr']:.3f}, beta = {result['beta_at_phi_c']:.3f} +- "
+              f"{result['beta_at_phi_c_stderr']:.3f} ({result['alpha_at_phi_c_draws']} "
+              f"resamplings with a finite phi_c)")
         print("fitted up to phi  phis  phi_J                alpha            "
-              "phi_J (alpha = 1)    beta")
+              "phi_J (alpha = 1)    beta             alpha (phi_c)    beta (phi_c)")
         for r in result["by_range"]:
             print(f"{r['max_phi']:<16g} {r['phis']:>5}  {r['phi_J']:.5f} +- "
                   f"{r['phi_J_stderr']:.5f}  {r['alpha']:.3f} +- {r['alpha_stderr']:.3f}  "
                   f"{r['phi_J_linear']:.5f} +- {r['phi_J_linear_stderr']:.5f}  "
-                  f"{r['beta']:.3f} +- {r['beta_stderr']:.3f}")
+                  f"{r['beta']:.3f} +- {r['beta_stderr']:.3f}  {r['alpha_at_phi_c']:.3f} +- "
+                  f"{r['alpha_at_phi_c_stderr']:.3f}  {r['beta_at_phi_c']:.3f} +- "
+                  f"{r['beta_at_phi_c_stderr']:.3f}")
         print("phi      packings jammed  P_mean       P_sem        Z_nr    Z_nr_sem")
         for r in result["table"]:
             print(f"{r['phi']:<8} {r['packings']:>8} {r['jammed']:>6}  {r['P_mean']:<12.4e} "
