@@ -30,9 +30,9 @@ and, on every phi, the fraction of packings that are jammed:
 
 alpha and beta are fitted again with phi_J held at phi_c (alpha_at_phi_c, beta_at_phi_c): phi_c
 makes no assumption on how P grows, while a phi_J fitted together with alpha trades the one
-against the other. The power laws are also fitted over narrower ranges, the jammed phi up to each one from the
-fourth on, to show whether the exponents move towards O'Hern et al.'s as the range closes in on
-phi_J (the "by_range" table).
+against the other. The power laws are also fitted over narrower ranges, the jammed phi up to
+each one from the fourth on, to show whether the exponents move towards O'Hern et al.'s as the
+range closes in on phi_J (the "by_range" table).
 
 A packing is jammed when its P is above --floor (1e-7). FIRE stops at a residual force of 1e-10,
 which leaves unjammed packings with P below 1e-8 (studies/jamming/, 3D and 2D); the jammed ones
