@@ -275,17 +275,6 @@ def markdown(fig1, fig2, fits):
     return "\n".join(lines) + "\n"
 
 
-def finite_or_none(value):
-    """JSON without NaN: null where a value is not finite."""
-    if isinstance(value, dict):
-        return {k: finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [finite_or_none(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def read_model_curve(run_dir):
     gamma, stress = read_lissajous(run_dir)
     keep = np.isfinite(stress)
@@ -340,7 +329,8 @@ def main():
     fits = fit_rows(root)
     (out / "tables.md").write_text(markdown(tables[1], tables[2], fits))
     (out / "tables.json").write_text(json.dumps(
-        finite_or_none({"fig1": tables[1], "fig2": tables[2], "fits": fits}), indent=2) + "\n")
+        sweep_table.finite_or_none({"fig1": tables[1], "fig2": tables[2], "fits": fits}),
+        indent=2, allow_nan=False) + "\n")
     for path in written + [out / "tables.md", out / "tables.json"]:
         print(path)
 

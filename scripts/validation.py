@@ -55,6 +55,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import sweep_table  # noqa: E402  (finite_or_none: JSON without NaN)
+
 QUANTITIES = [  # (key, markdown name, figure label)
     ("plateau", "plateau S", "plateau $S$"),
     ("G_storage", "G′", "$G'$"),
@@ -729,17 +732,6 @@ def figures(out, timestep, size, cycles):
 # ---------------------------------------------------------------------------------------------
 
 
-def finite(item):
-    """NaN (no standard error of one packing, a missing result) as JSON's null."""
-    if isinstance(item, float) and not math.isfinite(item):
-        return None
-    if isinstance(item, dict):
-        return {k: finite(v) for k, v in item.items()}
-    if isinstance(item, (list, tuple)):
-        return [finite(v) for v in item]
-    return item
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dirs", metavar="DIR", nargs="+",
@@ -800,7 +792,7 @@ def main(argv=None):
     result = {"production": {"dt": args.dt, "corrections": args.corrections},
               "timestep": timestep, "size": size, "cycles": cycles, "energy_balance": balance,
               "points": points}
-    (out / "validation.json").write_text(json.dumps(finite(result), indent=1) + "\n")
+    (out / "validation.json").write_text(json.dumps(sweep_table.finite_or_none(result), indent=1, allow_nan=False) + "\n")
     written = [] if args.no_figures else figures(out, timestep, size, cycles)
     if args.fill:
         fill(pathlib.Path(args.fill), blocks)
