@@ -59,6 +59,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import sweep_table  # noqa: E402  (the one reader of a collected sweep)
 
 LINEAR_I3_I1 = 1e-3  # the largest mean I3/I1 at which the smallest gamma0 counts as linear
+#                      (the default of --linear-i3-i1)
 
 COLLAPSE_Y_PHI, COLLAPSE_Y_GAMMA = (0.5, 2.0), (0.2, 0.8)  # the grid of the fitted collapse
 PAPER_Y_PHI, PAPER_Y_GAMMA = 1.0, 0.4
@@ -216,11 +217,11 @@ def softening_strain(gammas, storage, linear):
     return math.nan
 
 
-def amplitude_roles(shapes, phi_j):
+def amplitude_roles(shapes, phi_j, linear_i3_i1=LINEAR_I3_I1):
     """Which phi are above phi_J, and which of those are linear at their smallest gamma0 (mean
-    I3/I1 there below LINEAR_I3_I1): decided once, on all the data, for every resampling."""
+    I3/I1 there below linear_i3_i1): decided once, on all the data, for every resampling."""
     above = [phi for phi in sorted(shapes) if phi > phi_j]
-    linear = [phi for phi in above if shapes[phi]["I3_I1"][0] < LINEAR_I3_I1]
+    linear = [phi for phi in above if shapes[phi]["I3_I1"][0] < linear_i3_i1]
     return {"phi_J": phi_j, "above": above, "linear": linear,
             "not_linear": {phi: float(shapes[phi]["gamma0"][0])
                            for phi in above if phi not in linear}}
@@ -254,7 +255,7 @@ def amplitude(args, rng):
     if not table:
         fail(f"{root}: no point is done")
     shapes = curves(table)
-    roles = amplitude_roles(shapes, args.phi_j)
+    roles = amplitude_roles(shapes, args.phi_j, args.linear_i3_i1)
     result = amplitude_estimate(table, args.phi_j, roles)
     errors = bootstrap(lambda t, phi_j: amplitude_estimate(t, phi_j, roles), table,
                        args.bootstrap, rng, args.phi_j, args.phi_j_stderr)
@@ -281,7 +282,7 @@ def amplitude(args, rng):
               f"{errors['mu']:.3f} | 1 (Otsuki & Hayakawa 2014) | "
               f"{sigma_text(result['mu'], 1.0, errors['mu'])} |",
               "", f"ν is fitted over the φ above φ_J whose smallest γ0 is linear (mean I3/I1 there "
-              f"below {LINEAR_I3_I1:g}); γ* is where the mean over the packings of G′(γ0) / "
+              f"below {args.linear_i3_i1:g}); γ* is where the mean over the packings of G′(γ0) / "
               "G′(smallest γ0) of the same packing falls to 1/2."]
     if args.low:
         low_root = pathlib.Path(args.low)
@@ -709,6 +710,9 @@ def main(argv=None):
     parser.add_argument("--phi-j", type=float, help="phi_J, instead of --jamming")
     parser.add_argument("--phi-j-stderr", type=float,
                         help="with --phi-j: its standard error (default 0)")
+    parser.add_argument("--linear-i3-i1", type=float, default=LINEAR_I3_I1,
+                        help="amplitude: the largest mean I3/I1 at a density's smallest gamma0 "
+                             f"for its G' to enter the nu fit (default {LINEAR_I3_I1:g})")
     parser.add_argument("--bootstrap", type=int, default=200)
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
