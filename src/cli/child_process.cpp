@@ -63,12 +63,14 @@ pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log) 
   std::vector<char*> args;
   for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
-  // What the child says if exec fails, made here: the path gone or being rewritten (a binary
-  // rebuilt while a sweep runs) is the usual cause, and without a line in the log the point's
-  // reason would be a bare exit code 127.
-  const std::string exec_failure = fmt::format("granrheo: error: cannot execute {} (", argv.at(0));
-  const std::string exec_failure_end =
+  // What the child says if exec fails, made here (between fork and exec only async-signal-safe
+  // calls are allowed): the path gone or being rewritten, the usual cause being a binary rebuilt
+  // while a sweep runs, gets a hint; without a line in the log the point's reason would be a
+  // bare exit code 127.
+  const std::string exec_failure = fmt::format("granrheo: error: {}{} (", kExecFailure, argv.at(0));
+  const std::string missing_end =
       "): was the program rebuilt or removed while it ran? Run the same command again\n";
+  const std::string other_end = ")\n";
   const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0) {
     throw std::runtime_error(fmt::format("{}: cannot open the log: {}", log, std::strerror(errno)));
@@ -93,13 +95,16 @@ pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log) 
     ::signal(SIGTERM, SIG_DFL);
     ::signal(SIGUSR1, SIG_DFL);
     ::execv(args[0], args.data());
-    // Only async-signal-safe calls from here: write(2) and strerrorname_np, a table lookup.
-    const char* error_name = ::strerrorname_np(errno);
+    // From here write(2), strlen (async-signal-safe) and strerrorname_np (not listed as such,
+    // but in glibc a lookup in a static table).
+    const int error = errno;
+    const char* error_name = ::strerrorname_np(error);
     if (error_name == nullptr) error_name = "unknown error";
+    const std::string& end = (error == ENOENT || error == ETXTBSY) ? missing_end : other_end;
     [[maybe_unused]] ssize_t written =
         ::write(STDERR_FILENO, exec_failure.data(), exec_failure.size());
     written = ::write(STDERR_FILENO, error_name, std::strlen(error_name));
-    written = ::write(STDERR_FILENO, exec_failure_end.data(), exec_failure_end.size());
+    written = ::write(STDERR_FILENO, end.data(), end.size());
     ::_exit(127);
   }
   ::close(log_fd);

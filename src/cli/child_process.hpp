@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace granrheo::cli {
@@ -23,9 +24,13 @@ struct ExitStatus {
 // appended to `log`. The child gets its own process group, so that a terminal's Ctrl-C reaches
 // only the parent, which forwards the stop (SIGUSR1: cli/signals.hpp); and it gets SIGUSR1 when
 // the parent dies. Throws std::runtime_error when the process cannot be created; when it is
-// created but argv[0] cannot be executed, the child writes a line saying so to `log` and exits
-// with code 127.
+// created but argv[0] cannot be executed, the child writes the line "granrheo: error:
+// <kExecFailure><path> (<errno name>)...", which sweep::last_error_line reads as the reason, to
+// `log` and exits with code 127.
 pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log);
+
+// How the reason of a child that could not be executed begins.
+inline constexpr std::string_view kExecFailure = "cannot execute ";
 
 // The child's exit status once it has ended; nullopt while it runs.
 std::optional<ExitStatus> poll_child(pid_t pid);

@@ -377,15 +377,19 @@ void finish_point(const SweepContext& context, int index, const ExitStatus& stat
   if (status.exited && (status.code == 0 || status.code == kRunningElsewhere)) return;
   if (stopped_exit(status)) return;
   try {
-    // The point's process recorded what it knew, unless it was killed; the log may say more.
+    // The point's process recorded what it knew, unless it was killed or never started; the
+    // log may say more.
+    const std::string logged =
+        status.exited ? sweep::last_error_line(sweep::log_path(context.dir, point.name)) : "";
+    // A process that could not be executed cleared no earlier failure: what it logged is new.
+    const bool not_started =
+        status.exited && status.code == 127 && logged.starts_with(kExecFailure);
     const sweep::Outcome recorded = sweep::point_outcome(context.dir, point.name);
-    if (status.exited && recorded.status == sweep::Status::failed &&
+    if (!not_started && status.exited && recorded.status == sweep::Status::failed &&
         recorded.reason.rfind(kUnexplainedFailure, 0) != 0) {
       return;
     }
     // A killed process wrote no error of its own: the signal is the reason.
-    const std::string logged =
-        status.exited ? sweep::last_error_line(sweep::log_path(context.dir, point.name)) : "";
     const std::string reason = logged.empty() ? status.describe() : logged;
     sweep::record_failure(context.dir, point.name, status.exit_code(), reason);
   } catch (const std::exception& error) {
