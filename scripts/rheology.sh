@@ -2,13 +2,13 @@
 # The jamming rheology of the paper's mixture (docs/rheology.md), in 3D and then in 2D: the
 # sweeps studies/rheology/amplitude-<d>d.toml and linear-<d>d.toml (G' and G'' against gamma0 at
 # six densities, down to the linear regime), low-frequency-<d>d.toml (the same at omega ten
-# times lower) and flow-curves-<d>d.toml (steady shear over four decades of rate on both sides
-# of phi_J), in 3D also model-check-3d.toml (the Fig. 2 loop at omega = 1e-1), each resumed
+# times lower), flow-curves-<d>d.toml (steady shear over four decades of rate on both sides
+# of phi_J) and model-check-<d>d.toml (the Fig. 2 loop at omega = 1e-1), each resumed
 # where an earlier run left it; then scripts/rheology_fit.py on them with phi_J from the
 # jamming fit of that dimension (docs/jamming.md: JAMMING_DIR/phi-j-<d>d/jamming-fit.json, made
 # by `make jamming`), the figures docs/figures/rheology-{amplitude,flow}{,-2d}.png, and
-# scripts/rheology_model.py (the paper's model with measured parameters against the 3D DEM
-# loops, into RHEOLOGY_DIR/rheology-model.md). Prints the wall time.
+# scripts/rheology_model.py (the paper's model with measured parameters against the DEM loops,
+# into RHEOLOGY_DIR/rheology-model{,-2d}.md). Prints the wall time.
 #
 # Environment: RHEOLOGY_DIR (runs/rheology), JAMMING_DIR (runs/jamming), RHEOLOGY_DIMENSIONS
 # ("3 2", "3" or "2"), GRANRHEO_BIN (build/release/src/cli/granrheo), JOBS (points at once;
@@ -35,7 +35,7 @@ done
 mkdir -p docs/figures
 for d in $dimensions; do
   studies=(amplitude-${d}d linear-${d}d low-frequency-${d}d flow-curves-${d}d)
-  [ "$d" = 3 ] && studies+=(model-check-3d)
+  studies+=(model-check-${d}d)
   for study in "${studies[@]}"; do
     "$bin" sweep "studies/rheology/$study.toml" --out "$out/$study" \
       --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
@@ -47,8 +47,7 @@ for d in $dimensions; do
   suffix=$([ "$d" = 2 ] && echo -2d || true)
   cp "$out/amplitude-${d}d/rheology-amplitude.png" "docs/figures/rheology-amplitude$suffix.png"
   cp "$out/flow-curves-${d}d/rheology-flow.png" "docs/figures/rheology-flow$suffix.png"
-  if [ "$d" = 3 ]; then
-    /usr/bin/python3 scripts/rheology_model.py "$out" --bin "$bin" | tee "$out/rheology-model.md"
-  fi
+  /usr/bin/python3 scripts/rheology_model.py "$out" --dimension "$d" --bin "$bin" \
+    | tee "$out/rheology-model$suffix.md"
 done
 echo "make rheology: $(($(date +%s) - start)) s"

@@ -1,19 +1,21 @@
 #!/usr/bin/python3
 """The paper's model without free parameters, against the DEM ensemble (docs/rheology.md).
 
-Usage: rheology_model.py RHEOLOGY_RUNS [--draws K] [--bin GRANRHEO]   (RHEOLOGY_RUNS: runs/rheology)
+Usage: rheology_model.py RHEOLOGY_RUNS [--dimension 3|2] [--draws K] [--bin GRANRHEO]
+       (RHEOLOGY_RUNS: runs/rheology)
 
 The paper's eq. (16), S = G gamma_E + eta' sgn(rate) |rate|^p with the elastic strain capped at
-gamma_c, takes every parameter from a measurement at phi = 0.67:
-  - G: the linear modulus, G' at gamma0 = 1e-5, omega = 1e-2 (amplitude-3d, 8 packings);
+gamma_c, takes every parameter from a measurement at the paper's density (phi = 0.67 in 3D,
+0.87 in 2D, the sweeps of studies/rheology/ with the suffix -3d or -2d):
+  - G: the linear modulus, G' at gamma0 = 1e-5, omega = 1e-2 (amplitude-<d>d, 8 packings);
   - S_c = G gamma_c, eta' and p: the Herschel-Bulkley fit S = S_c + A rate^n of the steady
-    flow curve, rates 1e-5 ... 1e-2 (flow-curves-3d, 3 packings; `granrheo fit --model
+    flow curve, rates 1e-5 ... 1e-2 (flow-curves-<d>d, 3 packings; `granrheo fit --model
     herschel-bulkley`), so eta' = A and p = n; and a second set with the paper's p = 2/5 held
     (`--exponent 0.4`), which is the exponent the paper's model borrows.
 Each set drives `granrheo model` through the paper's Fig. 2 protocol (gamma0 = 1, one transient
 cycle and the DEM sweep's measured cycles) at omega = 1e-1, 1e-2, 1e-3. The DEM loops are the
-ensembles of model-check-3d (1e-1, 8 packings, two measured cycles), amplitude-3d (1e-2, 8, two)
-and low-frequency-3d (1e-3, 4, one). Prints, as Markdown, the parameters and the first
+ensembles of model-check-<d>d (1e-1, 8 packings, two measured cycles), amplitude-<d>d (1e-2, 8,
+two) and low-frequency-<d>d (1e-3, 4, one). Prints, as Markdown, the parameters and the first
 harmonic's readings (G', G'', |G*| = the loop's amplitude at gamma0 = 1) of model and DEM with
 the deviation; the energy per cycle is pi gamma0^2 G'' in both. The loop's largest stress is
 left out: the DEM's is the maximum of one packing's noisy signal, biased upwards, the model's
@@ -24,15 +26,18 @@ draws are not independent of each other as assumed, and 3 packings give only 10 
 resamples: the spreads are approximate.
 """
 import argparse
-import csv
 import json
 import math
 import random
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
-PHI = "0.67"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sweep_table  # noqa: E402  (the one reader of a collected sweep)
+
+PHI = {3: "0.67", 2: "0.87"}  # the paper's density, and its 2D counterpart (docs/physics.md)
 OMEGAS = ("0.1", "0.01", "0.001")
 CYCLES = {"0.1": "3.0", "0.01": "3.0", "0.001": "2.0"}  # the DEM sweeps', one transient
 READINGS = ("G_storage", "G_loss", "G_abs")
@@ -40,24 +45,29 @@ LABELS = {"G_storage": "G′", "G_loss": "G″", "G_abs": "|G*|"}
 EXPECTED = {"0.1": 8, "0.01": 8, "0.001": 4}  # DEM packings per omega
 
 
-def rows(path):
-    with open(path, newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
 def same(a, b):
     return math.isclose(float(a), float(b), rel_tol=1e-9)
 
 
-def dem_ensembles(root):
-    """{omega: {seed: {reading: value}}} of the DEM at phi = 0.67, gamma0 = 1."""
-    sources = {"0.1": ("model-check-3d", {"shear.omega": "0.1"}),
-               "0.01": ("amplitude-3d", {"system.phi": PHI, "shear.gamma0": "1"}),
-               "0.001": ("low-frequency-3d", {"system.phi": PHI, "shear.gamma0": "1"})}
+def sweep_rows(root, sweep, dimension):
+    """sweep.csv's rows (each with its point's "dir"), the sweep checked to be of the dimension
+    asked for."""
+    found = sweep_table.dimension(root / sweep)
+    if found != dimension:
+        raise SystemExit(f"rheology_model.py: {sweep}: a {found}D sweep, expected {dimension}D")
+    return sweep_table.read_points(root / sweep)
+
+
+def dem_ensembles(root, dimension):
+    """{omega: {seed: {reading: value}}} of the DEM at the paper's density, gamma0 = 1."""
+    phi, d = PHI[dimension], f"{dimension}d"
+    sources = {"0.1": (f"model-check-{d}", {"shear.omega": "0.1"}),
+               "0.01": (f"amplitude-{d}", {"system.phi": phi, "shear.gamma0": "1"}),
+               "0.001": (f"low-frequency-{d}", {"system.phi": phi, "shear.gamma0": "1"})}
     out = {}
     for omega, (sweep, keys) in sources.items():
         packings = {}
-        for row in rows(root / sweep / "sweep.csv"):
+        for row in sweep_rows(root, sweep, dimension):
             if row["status"] == "done" and all(same(row[k], v) for k, v in keys.items()):
                 g_storage, g_loss = float(row["G_storage"]), float(row["G_loss"])
                 packings[row["seed"]] = {"G_storage": g_storage, "G_loss": g_loss,
@@ -69,25 +79,28 @@ def dem_ensembles(root):
     return out
 
 
-def linear_moduli(root):
-    """{seed: G'} at phi = 0.67 and the sweep's smallest gamma0 (1e-5)."""
+def linear_moduli(root, dimension):
+    """{seed: G'} at the paper's density and the sweep's smallest gamma0 (1e-5)."""
+    sweep = f"amplitude-{dimension}d"
     moduli = {row["seed"]: float(row["G_storage"])
-              for row in rows(root / "amplitude-3d" / "sweep.csv")
-              if row["status"] == "done" and same(row["system.phi"], PHI)
+              for row in sweep_rows(root, sweep, dimension)
+              if row["status"] == "done" and same(row["system.phi"], PHI[dimension])
               and same(row["shear.gamma0"], "1e-5")}
     if len(moduli) != 8:
-        raise SystemExit(f"rheology_model.py: amplitude-3d: {len(moduli)} linear moduli, expected 8")
+        raise SystemExit(f"rheology_model.py: {sweep}: {len(moduli)} linear moduli, expected 8")
     return moduli
 
 
-def flow_points(root):
-    """{seed: [point directories]} at phi = 0.67, rates up to 1e-2."""
+def flow_points(root, dimension):
+    """{seed: [point directories]} at the paper's density, rates up to 1e-2, all done."""
+    sweep = f"flow-curves-{dimension}d"
     points = {}
-    for row in rows(root / "flow-curves-3d" / "points.csv"):
-        if same(row["system.phi"], PHI) and float(row["shear.rate"]) <= 0.01 * (1 + 1e-9):
-            points.setdefault(row["seed"], []).append(root / "flow-curves-3d" / row["dir"])
+    for row in sweep_rows(root, sweep, dimension):
+        if (row["status"] == "done" and same(row["system.phi"], PHI[dimension])
+                and float(row["shear.rate"]) <= 0.01 * (1 + 1e-9)):
+            points.setdefault(row["seed"], []).append(row["dir"])
     if sorted(len(p) for p in points.values()) != [7, 7, 7]:
-        raise SystemExit("rheology_model.py: flow-curves-3d: expected 7 rates of 3 packings")
+        raise SystemExit(f"rheology_model.py: {sweep}: expected 7 done rates of 3 packings")
     return points
 
 
@@ -148,12 +161,13 @@ def resample(rng, seeds):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root", type=Path)
+    parser.add_argument("--dimension", type=int, choices=(3, 2), default=3)
     parser.add_argument("--draws", type=int, default=100)
     parser.add_argument("--bin", default="build/release/src/cli/granrheo")
     args = parser.parse_args()
-    dem = dem_ensembles(args.root)
-    moduli = linear_moduli(args.root)
-    points = flow_points(args.root)
+    dem = dem_ensembles(args.root, args.dimension)
+    moduli = linear_moduli(args.root, args.dimension)
+    points = flow_points(args.root, args.dimension)
     seeds_g, seeds_flow = sorted(moduli), sorted(points)
     with tempfile.TemporaryDirectory() as tmp:
         scratch = Path(tmp)
