@@ -64,6 +64,9 @@ def dem_ensembles(root, dimension):
     sources = {"0.1": (f"model-check-{d}", {"shear.omega": "0.1"}),
                "0.01": (f"amplitude-{d}", {"system.phi": phi, "shear.gamma0": "1"}),
                "0.001": (f"low-frequency-{d}", {"system.phi": phi, "shear.gamma0": "1"})}
+    check = sweep_table.base_config(root / sources["0.1"][0])["system"]["phi"]
+    if not same(check, phi):  # phi is not an axis of model-check-<d>d: its base sets it
+        raise SystemExit(f"rheology_model.py: {sources['0.1'][0]}: phi = {check}, expected {phi}")
     out = {}
     for omega, (sweep, keys) in sources.items():
         packings = {}
