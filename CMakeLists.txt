@@ -27,6 +27,20 @@ target_compile_options(granrheo_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(GRANRHEO_NATIVE)
   target_compile_options(granrheo_warnings INTERFACE -march=native)
 endif()
+# Eigen, for every target that uses it. GCC < 13 with AVX-512 (-march=native) reports false
+# -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's kernels inline (GCC bug
+# 105593), and in the sanitizer builds a false -Wuninitialized too, which -Werror turns into a
+# failed build; -Wuninitialized stays on outside the sanitizer builds.
+set(eigen_false_positives -Wno-maybe-uninitialized)
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
+  list(APPEND eigen_false_positives -Wno-uninitialized)
+endif()
+add_library(granrheo_eigen INTERFACE)
+target_link_libraries(granrheo_eigen INTERFACE Eigen3::Eigen)
+target_compile_options(
+  granrheo_eigen
+  INTERFACE
+    "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:${eigen_false_positives}>")
 # sqrt without the errno branch: the pair loop never takes the root of a negative number, and
 # the branch would keep the loop from being branch-free.
 target_compile_options(granrheo_warnings INTERFACE -fno-math-errno)

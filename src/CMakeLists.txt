@@ -21,14 +21,7 @@ target_link_libraries(granrheo_neighbor INTERFACE granrheo::space OpenMP::OpenMP
 add_library(granrheo_integrate STATIC integrate/stability.cpp)
 add_library(granrheo::integrate ALIAS granrheo_integrate)
 target_link_libraries(granrheo_integrate PUBLIC granrheo::neighbor granrheo::contact
-                                         PRIVATE Eigen3::Eigen)
-# GCC < 13 with AVX-512 reports false -Wmaybe-uninitialized, and under the sanitizers (asan
-# preset) -Wuninitialized, inside avx512fintrin.h when Eigen's kernels inline (GCC bug 105593;
-# see analysis/CMakeLists.txt).
-target_compile_options(
-  granrheo_integrate
-  PRIVATE
-  "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized;-Wno-uninitialized>")
+                                         PRIVATE granrheo_eigen)
 
 add_library(granrheo_observe INTERFACE)
 add_library(granrheo::observe ALIAS granrheo_observe)
