@@ -3,11 +3,11 @@
 # sweeps studies/rheology/amplitude-<d>d.toml and linear-<d>d.toml (G' and G'' against gamma0 at
 # six densities, down to the linear regime), low-frequency-<d>d.toml (the same at omega ten
 # times lower), flow-curves-<d>d.toml (steady shear over four decades of rate on both sides
-# of phi_J) and model-check-<d>d.toml (the Fig. 2 loop at omega = 1e-1), in 2D also
-# transient-2d.toml (the linear regime next to phi_J after a longer start), each resumed
-# where an earlier run left it; then scripts/rheology_fit.py on them with phi_J from the
-# jamming fit of that dimension (docs/jamming.md: JAMMING_DIR/phi-j-<d>d/jamming-fit.json, made
-# by `make jamming`), the figures docs/figures/rheology-{amplitude,flow}{,-2d}.png, and
+# of phi_J), model-check-<d>d.toml (the Fig. 2 loop at omega = 1e-1) and transient-<d>d.toml
+# (the linear regime next to phi_J after longer starts), each resumed where an earlier run left
+# it; then scripts/rheology_fit.py on them with phi_J from the jamming fit of that dimension
+# (docs/jamming.md: JAMMING_DIR/phi-j-<d>d/jamming-fit.json, made by `make jamming`), the
+# figures docs/figures/rheology-{amplitude,flow}{,-2d}.png, and
 # scripts/rheology_model.py (the paper's model with measured parameters against the DEM loops,
 # into RHEOLOGY_DIR/rheology-model{,-2d}.md). Prints the wall time.
 #
@@ -35,8 +35,8 @@ for d in $dimensions; do
 done
 mkdir -p docs/figures
 for d in $dimensions; do
-  studies=(amplitude-${d}d linear-${d}d low-frequency-${d}d flow-curves-${d}d model-check-${d}d)
-  [ "$d" = 2 ] && studies+=(transient-2d)
+  studies=(amplitude-${d}d linear-${d}d low-frequency-${d}d flow-curves-${d}d model-check-${d}d
+    transient-${d}d)
   for study in "${studies[@]}"; do
     "$bin" sweep "studies/rheology/$study.toml" --out "$out/$study" \
       --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
