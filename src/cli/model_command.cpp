@@ -6,7 +6,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +14,7 @@
 #include "analysis/models.hpp"
 #include "cli/setup.hpp"
 #include "io/config.hpp"
+#include "io/durable_file.hpp"
 #include "io/rheology_report.hpp"
 #include "io/run_directory.hpp"
 #include "io/summary.hpp"
@@ -203,12 +203,8 @@ int model_command(const ModelOptions& options) {
                   described, config.shear.protocol, steps, config.output.every, dir.string()));
   try {
     const io::DirectoryLock lock(dir);
-    {
-      std::ofstream resolved_toml(dir / "config.toml");
-      resolved_toml << io::to_toml(config) << "\n" << io::model_table_toml(table);
-      if (!resolved_toml)
-        throw std::runtime_error((dir / "config.toml").string() + ": write failed");
-    }
+    io::write_file_atomically((dir / "config.toml").string(),
+                              io::to_toml(config) + "\n" + io::model_table_toml(table));
     const io::RunSeries series = sample_rows(config, model);
     io::write_timeseries((dir / "timeseries.csv").string(), series);
     // The rows as the DEM's analysis reads them: S only, the other columns NaN.

@@ -3,9 +3,9 @@
 #include <toml++/toml.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
-#include <stdexcept>
+
+#include "io/durable_file.hpp"
 
 namespace granrheo::io {
 
@@ -132,9 +132,9 @@ nlohmann::json config_to_json(const Config& config) {
 }
 
 void write_json(const std::string& path, const nlohmann::json& summary) {
-  std::ofstream out(path);
-  out << summary.dump(2) << '\n';
-  if (!out) throw std::runtime_error(path + ": write failed");
+  // Atomic, because a sweep takes a point whose summary.json reads back as done: a run killed
+  // mid-write must leave the old file or none, never a truncated one.
+  write_file_atomically(path, summary.dump(2) + "\n");
 }
 
 }  // namespace granrheo::io

@@ -71,7 +71,8 @@ struct RunSummary {
 // The resolved config as JSON (same keys and sections as config.toml).
 nlohmann::json config_to_json(const Config& config);
 
-// Writes `summary` to `path` (pretty-printed), replacing any previous file.
+// Writes `summary` to `path` (pretty-printed), replacing any previous file atomically
+// (write_file_atomically); throws OutputError.
 void write_json(const std::string& path, const nlohmann::json& summary);
 
 }  // namespace granrheo::io

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "io/durable_file.hpp"
+#include "io/summary.hpp"
 #include "io/timeseries.hpp"
 #include "protocol/preparation.hpp"
 
@@ -310,6 +311,20 @@ TEST(DurableFile, AtomicReplacementKeepsTheOldFileOnFailure) {
   } catch (const OutputError& error) {
     EXPECT_NE(std::string(error.what()).find(path), std::string::npos);
   }
+}
+
+// summary.json, which a sweep reads to take a point as done, goes through the same replacement.
+TEST(DurableFile, SummaryJsonReplacesTheOldFileWhole) {
+  const fs::path dir = scratch("summary");
+  const std::string path = (dir / "summary.json").string();
+  write_json(path, nlohmann::json{{"status", "running"}, {"padding", std::string(500, 'x')}});
+  const nlohmann::json done = {{"status", "ok"}};
+  write_json(path, done);
+  EXPECT_EQ(file_text(path), done.dump(2) + "\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  fs::create_directory(path + ".tmp");
+  EXPECT_THROW(write_json(path, nlohmann::json{{"status", "failed"}}), OutputError);
+  EXPECT_EQ(file_text(path), done.dump(2) + "\n");
 }
 
 TEST(DurableFile, ResumeCutsBackToTheMark) {
