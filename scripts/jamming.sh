@@ -3,9 +3,9 @@
 # 8 packings per phi, from the sweeps of studies/jamming/ (each resumed where an earlier run left
 # it): 3D at N = 4000 (phi-j-3d.toml with phi-j-3d-near.toml, close to phi_J, fitted together),
 # 2D at N = 4000 (phi-j-2d.toml with phi-j-2d-near.toml) and 3D at N = 16000
-# (phi-j-3d-16000.toml with phi-j-3d-16000-near.toml, the longest); then the fits of scripts/jamming_fit.py, whose
-# jamming-fit.json in phi-j-3d/ and phi-j-2d/ give make rheology its phi_J, and the figures
-# docs/figures/jamming-{3d,2d,3d-16000}.png.
+# (phi-j-3d-16000.toml with phi-j-3d-16000-near.toml, the longest), each followed by its fit
+# (scripts/jamming_fit.py), whose jamming-fit.json in phi-j-3d/ and phi-j-2d/ give make rheology
+# its phi_J, and its figure, docs/figures/jamming-{3d,2d,3d-16000}.png.
 # Prints the wall time.
 #
 # Environment: JAMMING_DIR (runs/jamming), GRANRHEO_BIN (build/release/src/cli/granrheo),
@@ -18,15 +18,20 @@ out=${JAMMING_DIR:-runs/jamming}
 start=$(date +%s)
 jobs=()
 [ -n "${JOBS:-}" ] && jobs=(--jobs "$JOBS")
-for study in phi-j-3d phi-j-3d-near phi-j-2d phi-j-2d-near phi-j-3d-16000 phi-j-3d-16000-near; do
-  "$bin" sweep "studies/jamming/$study.toml" --out "$out/$study" \
-    --packings "${PACKINGS:-runs/packings}" "${jobs[@]}"
-done
+sweep() {
+  "$bin" sweep "studies/jamming/$1.toml" --out "$out/$1" --packings "${PACKINGS:-runs/packings}" \
+    "${jobs[@]}"
+}
+# Each system is fitted as soon as its sweeps are done, so the N = 4000 fits (which make rheology
+# needs) never wait on the N = 16000 sweeps, the longest by far.
+fit() {
+  /usr/bin/python3 scripts/jamming_fit.py "$out/$1" "$out/$1-near"
+  cp "$out/$1/jamming.png" "docs/figures/jamming-${1#phi-j-}.png"
+}
 mkdir -p docs/figures
-for d in 3d 2d; do
-  /usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-$d" "$out/phi-j-$d-near"
-  cp "$out/phi-j-$d/jamming.png" "docs/figures/jamming-$d.png"
+for system in phi-j-3d phi-j-2d phi-j-3d-16000; do
+  sweep "$system"
+  sweep "$system-near"
+  fit "$system"
 done
-/usr/bin/python3 scripts/jamming_fit.py "$out/phi-j-3d-16000" "$out/phi-j-3d-16000-near"
-cp "$out/phi-j-3d-16000/jamming.png" docs/figures/jamming-3d-16000.png
 echo "make jamming: $(($(date +%s) - start)) s"
