@@ -5,7 +5,8 @@
 # 2D at N = 4000 (phi-j-2d.toml with phi-j-2d-near.toml) and 3D at N = 16000
 # (phi-j-3d-16000.toml with phi-j-3d-16000-near.toml, the longest), each followed by its fit
 # (scripts/jamming_fit.py), whose jamming-fit.json in phi-j-3d/ and phi-j-2d/ give make rheology
-# its phi_J, and its figure, docs/figures/jamming-{3d,2d,3d-16000}.png.
+# its phi_J, and its tables and figure: the <!-- jamming:{3d,2d,3d-16000}-... --> blocks of
+# docs/jamming.md and docs/figures/jamming-{3d,2d,3d-16000}.png.
 # Prints the wall time.
 #
 # Environment: JAMMING_DIR (runs/jamming), GRANRHEO_BIN (build/release/src/cli/granrheo),
@@ -25,7 +26,8 @@ sweep() {
 # Each system is fitted as soon as its sweeps are done, so the N = 4000 fits (which make rheology
 # needs) never wait on the N = 16000 sweeps, the longest by far.
 fit() {
-  /usr/bin/python3 scripts/jamming_fit.py "$out/$1" "$out/$1-near"
+  /usr/bin/python3 scripts/jamming_fit.py "$out/$1" "$out/$1-near" \
+    --fill docs/jamming.md --section "${1#phi-j-}"
   cp "$out/$1/jamming.png" "docs/figures/jamming-${1#phi-j-}.png"
 }
 mkdir -p docs/figures

@@ -41,7 +41,9 @@ two decades.
 
 The uncertainties are bootstrap standard errors over the packings: the packings at each phi are
 resampled with replacement and everything refitted (--bootstrap times). Prints a table, writes
-DIR/jamming-fit.json and the figure DIR/jamming.png (and .pdf), DIR the first one given.
+DIR/jamming-fit.json, the markdown tables DIR/jamming-tables.md (with --fill, also into the
+<!-- jamming:SECTION-... --> blocks of docs/jamming.md) and the figure DIR/jamming.png (and
+.pdf), DIR the first one given.
 """
 
 import argparse
@@ -53,7 +55,9 @@ import sys
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import doc_tables  # noqa: E402  (the formatting of docs/ tables)
 import sweep_table  # noqa: E402  (the one reader of a collected sweep)
+from doc_tables import pm, sigma_text, table  # noqa: E402
 
 
 def fail(message):
@@ -188,6 +192,64 @@ def fits(dimension, by_phi, floor, max_phi=math.inf, phi_c=None):
             "phis_fitted": jammed, "phis_unjammed": unjammed}
 
 
+# The jamming density each dimension's result is set beside: the paper's phi_J in 3D, and the
+# value ~0.84 generally quoted for 2D disks (O'Hern et al. find 0.842 for theirs).
+REFERENCE_PHI_J = {3: (0.645, "the paper's φ_J ≈ 0.645"), 2: (0.84, "≈ 0.84")}
+
+
+def markdown(result, section):
+    """The three tables of a system's section of docs/jamming.md, as {tag: body}: each phi, the
+    fits beside the values they are compared with, and the fits over narrower ranges."""
+    dimension = result["dimension"]
+    reference, reference_name = REFERENCE_PHI_J[dimension]
+    rows = []
+    for r in sorted(result["table"], key=lambda r: r["phi"]):
+        jammed = (f"{r['packings']}" if r["jammed"] == r["packings"]
+                  else f"{r['jammed']} of {r['packings']}")
+        rows.append([f"{r['phi']:g}", jammed, pm(r["P_mean"], r["P_sem"]),
+                     pm(r["Z_nr_mean"], r["Z_nr_sem"])])
+    points = table(["φ", "jammed packings", "P (mean ± s.e., units of k/σ0)", "Z_nr"], rows)
+
+    def value(key):
+        return pm(result[key], result.get(key + "_stderr", math.nan))
+
+    def against(key, target):
+        return sigma_text(result[key], target, result.get(key + "_stderr", math.nan))
+
+    fitted = result["phis_fitted"]
+    span = f"{min(fitted):g} … {max(fitted):g}"
+    z_iso = int(result["Z_iso"])
+    fits_rows = [
+        ["φ_c, half the packings jammed", value("phi_c_fraction"), reference_name,
+         against("phi_c_fraction", reference)],
+        ["w, the width of the jamming points", value("width_fraction"), "", ""],
+        [f"φ_J, P = A (φ − φ_J)^α, {span}", value("phi_J"), reference_name,
+         against("phi_J", reference)],
+        ["α, the same fit", value("alpha"), "1 (O'Hern et al.)", against("alpha", 1.0)],
+        [f"φ_J, α = 1 held, {span}", value("phi_J_linear"), reference_name,
+         against("phi_J_linear", reference)],
+        [f"β, Z_nr − {z_iso} = B (φ − φ_J)^β, φ_J of the free fit", value("beta"),
+         "1/2 (O'Hern et al.)", against("beta", 0.5)],
+        [f"α from φ_c, {span}", value("alpha_at_phi_c"), "1", against("alpha_at_phi_c", 1.0)],
+        [f"β from φ_c, {span}", value("beta_at_phi_c"), "1/2", against("beta_at_phi_c", 0.5)],
+    ]
+    fits_text = table(["quantity", "granrheo", "compared with", "deviation"], fits_rows)
+    fits_text += (f"\n\nBootstrap standard errors over {result['bootstrap']} resamplings of the "
+                  f"packings; {result.get('phi_c_fraction_draws', 0)} of them have a φ_c, over "
+                  "which the errors of φ_c, w and the exponents from φ_c are taken.")
+    phi_c = result["phi_c_fraction"]
+    range_rows = []
+    for r in result["by_range"]:
+        shift = f" ({r['max_phi'] - phi_c:.3f})" if math.isfinite(phi_c) else ""
+        range_rows.append([f"{r['max_phi']:g}{shift}", r["phis"]] + [
+            pm(r[key], r.get(key + "_stderr", math.nan))
+            for key in ("alpha", "phi_J", "phi_J_linear", "alpha_at_phi_c", "beta_at_phi_c")])
+    ranges = table(["φ_max (Δφ_max)", "φ", "α (φ_J free)", "φ_J (α free)", "φ_J (α = 1)",
+                    "α from φ_c", "β from φ_c"], range_rows)
+    return {f"jamming:{section}-points": points, f"jamming:{section}-fits": fits_text,
+            f"jamming:{section}-ranges": ranges}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dirs", metavar="DIR", nargs="+",
@@ -196,8 +258,15 @@ def main(argv=None):
                         help="a packing with P above this is jammed (default 1e-7)")
     parser.add_argument("--bootstrap", type=int, default=200,
                         help="bootstrap resamplings of the packings (default 200)")
+    parser.add_argument("--fill", metavar="FILE",
+                        help="replace the <!-- jamming:SECTION-points -->, -fits and -ranges "
+                        "blocks of FILE (docs/jamming.md) by the tables of this fit")
+    parser.add_argument("--section", default=None,
+                        help="the SECTION of --fill (3d, 2d, 3d-16000)")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
+    if args.fill and not args.section:
+        fail("--fill needs --section")
     roots = [pathlib.Path(d) for d in args.dirs]
     root = roots[0]
     dimension, by_phi = read_packings(roots)
@@ -254,6 +323,11 @@ def main(argv=None):
                        for phi, v in by_phi.items()]
     (root / "jamming-fit.json").write_text(
         json.dumps(sweep_table.finite_or_none(result), indent=2, allow_nan=False) + "\n")
+    blocks = markdown(result, args.section or f"{dimension}d")
+    (root / "jamming-tables.md").write_text(
+        "\n\n".join(doc_tables.block(tag, body) for tag, body in blocks.items()) + "\n")
+    if args.fill:
+        doc_tables.fill(pathlib.Path(args.fill), blocks)
 
     import matplotlib
     matplotlib.use("Agg")

@@ -57,6 +57,7 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import sweep_table  # noqa: E402  (the one reader of a collected sweep)
+from doc_tables import sigma_text  # noqa: E402
 
 LINEAR_I3_I1 = 1e-3  # the largest mean I3/I1 at which the smallest gamma0 counts as linear
 #                      (the default of --linear-i3-i1)
@@ -155,13 +156,6 @@ def bootstrap(estimate, table, draws, rng, phi_j, phi_j_stderr):
                            if isinstance(r.get(name), float) and math.isfinite(r[name])])
         errors[name] = float(values.std(ddof=1)) if len(values) > 1 else math.nan
     return errors
-
-
-def sigma_text(value, reference, stderr):
-    """The deviation of value from reference, in units of stderr."""
-    if not (math.isfinite(stderr) and stderr > 0):
-        return f"{value - reference:+.3g}"
-    return f"{value - reference:+.3g}, {abs(value - reference) / stderr:.1f}σ"
 
 
 def phi_list(phis):

@@ -50,13 +50,14 @@ import json
 import math
 import os
 import pathlib
-import re
 import sys
 
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import doc_tables  # noqa: E402  (the formatting of docs/ tables)
 import sweep_table  # noqa: E402  (finite_or_none: JSON without NaN)
+from doc_tables import g, pm, table  # noqa: E402
 
 QUANTITIES = [  # (key, markdown name, figure label)
     ("plateau", "plateau S", "plateau $S$"),
@@ -64,7 +65,6 @@ QUANTITIES = [  # (key, markdown name, figure label)
     ("G_loss", "G″", "$G''$"),
     ("energy_per_cycle", "W per cycle", "energy per cycle"),
 ]
-SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 NMAX = 9  # harmonics of the per-cycle fit, as the run's analysis (analysis/oscillatory.hpp)
 
 
@@ -285,26 +285,6 @@ def unpaired(test, reference, key):
 # Formatting
 
 
-def g(x, digits=4):
-    return f"{x:.{digits}g}" if math.isfinite(x) else "–"
-
-
-def pm(mean, sem):
-    """mean ± sem with sem to two significant digits and mean to the same decimal; a power of
-    ten taken out where the larger of the two is below 1e-3 or above 1e4."""
-    if not math.isfinite(mean):
-        return "–"
-    if not math.isfinite(sem) or sem <= 0:
-        return g(mean)
-    scale, size = 0, max(abs(mean), sem)
-    if not (1e-3 <= size < 1e4):
-        scale = math.floor(math.log10(size))
-    m, s = mean / 10 ** scale, sem / 10 ** scale
-    decimals = max(0, 1 - math.floor(math.log10(s)))
-    text = f"{m:.{decimals}f} ± {s:.{decimals}f}".replace("-", "−")
-    return f"({text}) × 10{str(scale).translate(SUPERSCRIPTS)}" if scale else text
-
-
 def deviation(d):
     if not math.isfinite(d["percent"]):
         return "–"
@@ -315,14 +295,8 @@ def deviation(d):
     return f"{d['percent']:+.2f} % ({sigmas})".replace("-", "−")
 
 
-def table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
 def block(name, body):
-    return f"<!-- validation:{name} -->\n{body.strip()}\n<!-- /validation:{name} -->"
+    return doc_tables.block(f"validation:{name}", body)
 
 
 def scheme(dt, corrections):
@@ -610,16 +584,7 @@ def markdown(timestep, size, cycles, balance, production):
 
 
 def fill(path, blocks):
-    text = path.read_text()
-    for name, body in blocks.items():
-        marker = re.escape(name)
-        pattern = re.compile(rf"<!-- validation:{marker} -->.*?<!-- /validation:{marker} -->",
-                             re.S)
-        if not pattern.search(text):
-            warn(f"{path}: no block validation:{name}")
-            continue
-        text = pattern.sub(lambda _: block(name, body), text)
-    path.write_text(text)
+    doc_tables.fill(path, {f"validation:{name}": body for name, body in blocks.items()})
 
 
 # ---------------------------------------------------------------------------------------------
