@@ -37,7 +37,7 @@ def sigma_text(value, reference, stderr):
     """The deviation of value from reference, in units of stderr ("–" for no value)."""
     if not math.isfinite(value):
         return "–"
-    difference = f"{value - reference:+.3g}".replace("-", "−")
+    difference = ("+" if value >= reference else "−") + f"{abs(value - reference):.3g}"
     if not (math.isfinite(stderr) and stderr > 0):
         return difference
     return f"{difference}, {abs(value - reference) / stderr:.1f}σ"
@@ -54,15 +54,15 @@ def block(tag, body):
     return f"<!-- {tag} -->\n{body.strip()}\n<!-- /{tag} -->"
 
 
-def fill(path, blocks):
+def fill(path, blocks, warn=lambda message: print(message, file=sys.stderr)):
     """Replaces each block {tag: body} of the file `path` (a pathlib.Path); a tag the file
-    does not hold is reported on stderr and skipped."""
+    does not hold is reported through `warn` and skipped."""
     text = path.read_text()
     for tag, body in blocks.items():
         marker = re.escape(tag)
         pattern = re.compile(rf"<!-- {marker} -->.*?<!-- /{marker} -->", re.S)
         if not pattern.search(text):
-            print(f"{path}: no block {tag}", file=sys.stderr)
+            warn(f"{path}: no block {tag}")
             continue
         text = pattern.sub(lambda _, t=tag, b=body: block(t, b), text)
     path.write_text(text)

@@ -234,12 +234,20 @@ def markdown(result, section):
         [f"β from φ_c, {span}", value("beta_at_phi_c"), "1/2", against("beta_at_phi_c", 0.5)],
     ]
     fits_text = table(["quantity", "granrheo", "compared with", "deviation"], fits_rows)
+    with_phi_c = result.get("phi_c_fraction_draws", 0)
     fits_text += (f"\n\nBootstrap standard errors over {result['bootstrap']} resamplings of the "
-                  f"packings; {result.get('phi_c_fraction_draws', 0)} of them have a φ_c, over "
-                  "which the errors of φ_c, w and the exponents from φ_c are taken.")
+                  "packings; " + (f"{with_phi_c} of them have a φ_c, over which the errors of "
+                                  "φ_c, w and the exponents from φ_c are taken."
+                                  if with_phi_c else
+                                  "none has a φ_c (fewer than two φ partly jammed)."))
     phi_c = result["phi_c_fraction"]
     range_rows = []
-    for r in result["by_range"]:
+    # The narrower ranges, then the whole one (the fits above).
+    whole = {"max_phi": max(fitted), "phis": len(fitted),
+             **{key: result[key] for key in result
+                if key.split("_stderr")[0] in ("alpha", "phi_J", "phi_J_linear",
+                                               "alpha_at_phi_c", "beta_at_phi_c")}}
+    for r in result["by_range"] + [whole]:
         shift = f" ({r['max_phi'] - phi_c:.3f})" if math.isfinite(phi_c) else ""
         range_rows.append([f"{r['max_phi']:g}{shift}", r["phis"]] + [
             pm(r[key], r.get(key + "_stderr", math.nan))

@@ -584,7 +584,7 @@ def markdown(timestep, size, cycles, balance, production):
 
 
 def fill(path, blocks):
-    doc_tables.fill(path, {f"validation:{name}": body for name, body in blocks.items()})
+    doc_tables.fill(path, {f"validation:{name}": body for name, body in blocks.items()}, warn)
 
 
 # ---------------------------------------------------------------------------------------------

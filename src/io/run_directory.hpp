@@ -24,9 +24,11 @@
 namespace granrheo::io {
 
 // Files `granrheo run` writes into a run directory (and into each sample-K/ of an ensemble).
+// The .tmp files are what a run killed inside write_file_atomically leaves behind.
 inline constexpr const char* kRunFiles[] = {
-    "config.toml",    "summary.json",   "timeseries.csv", "analysis.csv",      "lissajous.csv",
-    "relaxation.csv", "trajectory.xyz", "checkpoint.bin", "checkpoint.bin.tmp"};
+    "config.toml",        "summary.json",    "timeseries.csv",  "analysis.csv",
+    "lissajous.csv",      "relaxation.csv",  "trajectory.xyz",  "checkpoint.bin",
+    "checkpoint.bin.tmp", "config.toml.tmp", "summary.json.tmp"};
 
 // An exclusive flock on DIR/run.lock, held until destroyed; throws ConfigError naming
 // output.dir and the holder when another process holds it.
