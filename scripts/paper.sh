@@ -6,8 +6,9 @@
 # at N = 4000 for 3D spheres at phi = 0.67 (the default) and 2D disks at phi = 0.87, each DEM
 # figure a sweep over an ensemble of 8 packings (the paper's curves are ensemble averages), then
 # the Kelvin-Voigt fits at gamma0 = 1e-4, the paper's model fitted to the DEM runs of Fig. 2, and
-# the figures (PNG and PDF) in $PAPER_DIR/figures: the mean over the packings with a band of one
-# standard error, and tables.md (and .json) of the moduli, plateau stresses and fits as mean and
+# the figures (PNG and PDF) in $PAPER_DIR/figures (with the default settings also copied to
+# docs/figures, where docs/paper-reproduction.md shows them): the mean over the packings with a
+# band of one standard error, and tables.md (and .json) of the moduli, plateau stresses and fits as mean and
 # standard error over the packings. Also a snapshot of a sheared 2D packing and its contact-force
 # network.
 #
@@ -135,5 +136,16 @@ if [[ " $dimensions " == *" 2 "* ]]; then
     --set system.phi=0.87 --set system.n="$n" --set shear.cycles=0.25 \
     --set shear.transient_cycles=0 --set output.trajectory_every=785
   "$py" scripts/snapshot.py "$out/snapshot-2d/trajectory.xyz" --out "$out/figures/snapshot-2d.png"
+fi
+# The docs' figures are those of the full study: only the default settings, both dimensions,
+# into the default directory, replace them.
+if [ -z "$tag" ] && [ -z "${PAPER_DIR:-}" ] && [[ " $dimensions " == *" 3 "* ]] \
+   && [[ " $dimensions " == *" 2 "* ]]; then
+  mkdir -p docs/figures
+  for figure in fig1-3d fig1-2d fig2-3d fig2-3d-slow fig2-2d fig2-2d-slow fig3 fig3-slow \
+                snapshot-2d; do
+    cp "$out/figures/$figure.png" "docs/figures/$figure.png"
+  done
+  echo "granrheo paper: copied the figures into docs/figures"
 fi
 echo "granrheo paper: finished in $(( $(date +%s) - start )) s; figures in $out/figures"
