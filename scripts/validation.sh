@@ -2,8 +2,9 @@
 # The validation study (docs/validation.md): the sweeps studies/validation/timestep-3d.toml,
 # size-3d.toml, size-64000-3d.toml and cycles-3d.toml, each resumed where an earlier run left
 # it, then scripts/validation.py on the four (tables in $VALIDATION_DIR/validation.md and
-# .json) and the figures docs/figures/validation-{timestep,size,cycles}.png. Prints the wall
-# time.
+# .json, and, when all four are complete, in the <!-- validation:NAME --> blocks of
+# docs/validation.md) and the figures docs/figures/validation-{timestep,size,cycles}.png. Prints
+# the wall time.
 #
 # A sweep with failed points does not stop the others or the analysis, which leaves out the
 # points not done; the script then exits with that sweep's code. An interrupted sweep (Ctrl-C,
@@ -34,7 +35,13 @@ for study in timestep-3d size-3d size-64000-3d cycles-3d; do
   esac
   [ -f "$out/$study/sweep.csv" ] && dirs+=("$out/$study")
 done
-/usr/bin/python3 scripts/validation.py --out "$out" "${dirs[@]}"
+# The docs' tables are those of the complete study: only the sweep files of studies/validation,
+# every sweep ended with all of its points done, write them into docs/validation.md.
+fill=()
+if [ "$studies" = studies/validation ] && [ "$status" -eq 0 ] && [ "${#dirs[@]}" -eq 4 ]; then
+  fill=(--fill docs/validation.md)
+fi
+/usr/bin/python3 scripts/validation.py --out "$out" "${fill[@]}" "${dirs[@]}"
 mkdir -p docs/figures
 for figure in timestep size cycles; do
   if [ -f "$out/validation-$figure.png" ]; then
