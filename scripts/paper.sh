@@ -8,9 +8,9 @@
 # the Kelvin-Voigt fits at gamma0 = 1e-4, the paper's model fitted to the DEM runs of Fig. 2, and
 # the figures (PNG and PDF) in $PAPER_DIR/figures (with the default settings also copied to
 # docs/figures, where docs/paper-reproduction.md shows them): the mean over the packings with a
-# band of one standard error, and tables.md (and .json) of the moduli, plateau stresses and fits as mean and
-# standard error over the packings. Also a snapshot of a sheared 2D packing and its contact-force
-# network.
+# band of one standard error, and tables.md (and .json) of the moduli, plateau stresses and fits
+# as mean and standard error over the packings. Also a snapshot of a sheared 2D packing and its
+# contact-force network.
 #
 # Each sweep runs into $PAPER_DIR/<name> (e.g. runs/paper/fig2-3d) from a copy of its sweep file
 # written beside it, $PAPER_DIR/<name>.toml, with the settings below put in; running the script
