@@ -243,15 +243,13 @@ def markdown(result, section):
     phi_c = result["phi_c_fraction"]
     range_rows = []
     # The narrower ranges, then the whole one (the fits above).
+    columns = ("alpha", "phi_J", "phi_J_linear", "alpha_at_phi_c", "beta_at_phi_c")
     whole = {"max_phi": max(fitted), "phis": len(fitted),
-             **{key: result[key] for key in result
-                if key.split("_stderr")[0] in ("alpha", "phi_J", "phi_J_linear",
-                                               "alpha_at_phi_c", "beta_at_phi_c")}}
+             **{key: result[key] for key in result if key.split("_stderr")[0] in columns}}
     for r in result["by_range"] + [whole]:
         shift = f" ({r['max_phi'] - phi_c:.3f})" if math.isfinite(phi_c) else ""
-        range_rows.append([f"{r['max_phi']:g}{shift}", r["phis"]] + [
-            pm(r[key], r.get(key + "_stderr", math.nan))
-            for key in ("alpha", "phi_J", "phi_J_linear", "alpha_at_phi_c", "beta_at_phi_c")])
+        range_rows.append([f"{r['max_phi']:g}{shift}", r["phis"]] +
+                          [pm(r[key], r.get(key + "_stderr", math.nan)) for key in columns])
     ranges = table(["φ_max (Δφ_max)", "φ", "α (φ_J free)", "φ_J (α free)", "φ_J (α = 1)",
                     "α from φ_c", "β from φ_c"], range_rows)
     return {f"jamming:{section}-points": points, f"jamming:{section}-fits": fits_text,
