@@ -25,10 +25,16 @@ sweep() {
 }
 # Each system is fitted as soon as its sweeps are done, so the N = 4000 fits (which make rheology
 # needs) never wait on the N = 16000 sweeps, the longest by far.
+# The docs' tables and figures are those of the default directory, as for make paper and
+# make validation: a JAMMING_DIR elsewhere leaves docs/ as it is.
 fit() {
-  /usr/bin/python3 scripts/jamming_fit.py "$out/$1" "$out/$1-near" \
-    --fill docs/jamming.md --section "${1#phi-j-}"
-  cp "$out/$1/jamming.png" "docs/figures/jamming-${1#phi-j-}.png"
+  local fill=()
+  [ -z "${JAMMING_DIR:-}" ] && fill=(--fill docs/jamming.md)
+  /usr/bin/python3 scripts/jamming_fit.py "$out/$1" "$out/$1-near" --section "${1#phi-j-}" \
+    "${fill[@]}"
+  if [ -z "${JAMMING_DIR:-}" ]; then
+    cp "$out/$1/jamming.png" "docs/figures/jamming-${1#phi-j-}.png"
+  fi
 }
 mkdir -p docs/figures
 for system in phi-j-3d phi-j-2d phi-j-3d-16000; do
